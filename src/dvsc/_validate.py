@@ -1,0 +1,176 @@
+"""Input checking with messages that name the argument.
+
+Everything public in dvsc converts its matrix arguments through
+:func:`as_matrix` (or the system helpers below), so that a wrong call fails
+at the boundary with "B has 3 rows; A is 4x4, so B needs 4 rows" instead of
+a traceback from deep inside numpy.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import DimensionError, InputError
+
+__all__ = [
+    "as_matrix",
+    "as_square",
+    "as_vector",
+    "as_scalar",
+    "as_positive",
+    "check_AB",
+    "check_AC",
+    "as_statespace_arrays",
+]
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r}"[:120]
+
+
+def as_matrix(
+    x: Any,
+    name: str,
+    *,
+    shape: tuple[int | None, int | None] | None = None,
+    square: bool = False,
+    finite: bool = True,
+    complex_ok: bool = False,
+) -> np.ndarray:
+    """Return ``x`` as a 2-D float (or complex) array, or raise :class:`InputError`.
+
+    Scalars become 1x1 and 1-D sequences become a single row. ``shape`` may
+    hold ``None`` for a free dimension.
+    """
+    try:
+        a = np.asarray(x)
+    except Exception as exc:  # ragged lists and the like
+        raise InputError(f"{name} must be a numeric matrix; got {_describe(x)} ({exc})") from None
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise InputError(f"{name} must be a numeric matrix; got {_describe(x)}")
+    if np.iscomplexobj(a):
+        if not complex_ok:
+            if np.any(np.imag(a) != 0):
+                raise InputError(f"{name} must be real; got complex entries")
+            a = np.real(a)
+    a = a.astype(complex if np.iscomplexobj(a) else float)
+    if a.ndim == 0:
+        a = a.reshape(1, 1)
+    elif a.ndim == 1:
+        a = a.reshape(1, -1)
+    elif a.ndim != 2:
+        raise InputError(f"{name} must be 2-D; got an array with {a.ndim} dimensions, shape {a.shape}")
+    if a.size == 0:
+        raise InputError(f"{name} must not be empty; got shape {a.shape}")
+    if square and a.shape[0] != a.shape[1]:
+        raise DimensionError(f"{name} must be square; got {a.shape[0]}x{a.shape[1]}")
+    if shape is not None:
+        for axis, want in enumerate(shape):
+            if want is not None and a.shape[axis] != want:
+                what = "rows" if axis == 0 else "columns"
+                raise DimensionError(
+                    f"{name} must have {want} {what}; got {a.shape[0]}x{a.shape[1]}"
+                )
+    if finite and not np.all(np.isfinite(a)):
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise InputError(
+            f"{name} must be finite; entry ({bad[0]}, {bad[1]}) is {a[tuple(bad)]}"
+        )
+    return a
+
+
+def as_square(x: Any, name: str) -> np.ndarray:
+    """A finite square matrix."""
+    return as_matrix(x, name, square=True)
+
+
+def as_vector(x: Any, name: str, *, size: int | None = None, finite: bool = True) -> np.ndarray:
+    """A finite 1-D float array (a column or row matrix is flattened)."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric vector; got {_describe(x)}") from None
+    if a.ndim == 2 and 1 in a.shape:
+        a = a.ravel()
+    elif a.ndim == 0:
+        a = a.reshape(1)
+    if a.ndim != 1:
+        raise InputError(f"{name} must be a vector; got shape {a.shape}")
+    if size is not None and a.size != size:
+        raise DimensionError(f"{name} must have {size} entries; got {a.size}")
+    if finite and not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite; entry {int(np.argmin(np.isfinite(a)))} is not")
+    return a
+
+
+def as_scalar(x: Any, name: str) -> float:
+    """A finite real number."""
+    if isinstance(x, bool):
+        raise InputError(f"{name} must be a real number; got bool {x!r}")
+    try:
+        v = float(np.asarray(x, dtype=float).reshape(()))
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a real number; got {_describe(x)}") from None
+    if not np.isfinite(v):
+        raise InputError(f"{name} must be finite; got {v}")
+    return v
+
+
+def as_positive(x: Any, name: str) -> float:
+    """A finite number > 0."""
+    v = as_scalar(x, name)
+    if v <= 0:
+        raise InputError(f"{name} must be > 0; got {v}")
+    return v
+
+
+def check_AB(A: Any, B: Any, *, nameA: str = "A", nameB: str = "B") -> tuple[np.ndarray, np.ndarray]:
+    """A square and B with as many rows as A."""
+    A = as_square(A, nameA)
+    B = as_matrix(B, nameB)
+    n = A.shape[0]
+    if B.shape[0] != n:
+        if B.shape[0] == 1 and B.shape[1] == n:
+            raise DimensionError(
+                f"{nameB} has 1 row; {nameA} is {n}x{n}, so {nameB} needs {n} rows "
+                f"(pass a column, e.g. {nameB}.reshape(-1, 1))"
+            )
+        raise DimensionError(
+            f"{nameB} has {B.shape[0]} rows; {nameA} is {n}x{n}, so {nameB} needs {n} rows"
+        )
+    return A, B
+
+
+def check_AC(A: Any, C: Any, *, nameA: str = "A", nameC: str = "C") -> tuple[np.ndarray, np.ndarray]:
+    """A square and C with as many columns as A."""
+    A = as_square(A, nameA)
+    C = as_matrix(C, nameC)
+    n = A.shape[0]
+    if C.shape[1] != n:
+        raise DimensionError(
+            f"{nameC} has {C.shape[1]} columns; {nameA} is {n}x{n}, so {nameC} needs {n} columns"
+        )
+    return A, C
+
+
+def as_statespace_arrays(sys: Any, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float | None]:
+    """(A, B, C, D, dt) from a python-control ``StateSpace`` (or ``TransferFunction``).
+
+    ``dt`` is ``None`` or ``0`` for continuous time, as python-control uses it.
+    """
+    import control
+
+    if isinstance(sys, control.TransferFunction):
+        sys = control.ss(sys)
+    if not isinstance(sys, control.StateSpace):
+        raise InputError(f"{name} must be a control.StateSpace or TransferFunction; got {_describe(sys)}")
+    A = as_square(sys.A, f"{name}.A")
+    B, C, D = (np.asarray(m, dtype=float) for m in (sys.B, sys.C, sys.D))
+    dt = sys.dt
+    if dt is True:
+        raise InputError(f"{name} is discrete with an unspecified sampling time (dt=True); give dt in seconds")
+    return A, B, C, D, (None if not dt else float(dt))

@@ -1,0 +1,12 @@
+"""CLI command groups; each module exposes ``register(app)``."""
+
+from __future__ import annotations
+
+import typer
+
+
+def register_all(app: typer.Typer) -> None:
+    # Each command module registers its own commands; order = order in --help.
+    from . import models as _models
+
+    _models.register(app)
