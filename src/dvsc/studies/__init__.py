@@ -1,0 +1,1 @@
+"""Thesis studies as library calls (one module per example)."""
