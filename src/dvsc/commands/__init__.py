@@ -8,5 +8,7 @@ import typer
 def register_all(app: typer.Typer) -> None:
     # Each command module registers its own commands; order = order in --help.
     from . import models as _models
+    from . import reproduce as _reproduce
 
+    _reproduce.register(app)
     _models.register(app)

@@ -1,0 +1,118 @@
+"""``dvsc reproduce``: recompute the thesis's examples, figures and claims.
+
+The command only parses its arguments, shows progress and calls
+:func:`dvsc.reproduce.reproduce`.
+"""
+
+from __future__ import annotations
+
+import enum
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+import typer
+
+
+class Target(str, enum.Enum):
+    section_2_1 = "section-2.1"
+    example_2_1 = "example-2.1"
+    example_3_1 = "example-3.1"
+    chapter_5 = "chapter-5"
+    all = "all"
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``reproduce`` command to ``app``."""
+    app.command("reproduce")(reproduce)
+
+
+class _RichProgress:
+    """One spinner line per step on stderr, ticked off when the step ends."""
+
+    def __init__(self, console) -> None:
+        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+        self._p = Progress(
+            SpinnerColumn(finished_text="[green]done[/green]"),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=console,
+            transient=False,
+        )
+
+    def __enter__(self):
+        self._p.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._p.stop()
+
+    @contextmanager
+    def step(self, text: str) -> Iterator[None]:
+        task = self._p.add_task(text, total=1)
+        try:
+            yield
+        finally:
+            self._p.update(task, completed=1)
+
+
+class _QuietProgress:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    @contextmanager
+    def step(self, text: str) -> Iterator[None]:
+        yield
+
+
+def _one_line(exc: BaseException) -> str:
+    msg = str(exc).strip().splitlines()
+    head = msg[0] if msg else ""
+    return f"{type(exc).__name__}: {head}" if head else type(exc).__name__
+
+
+def reproduce(
+    target: Target = typer.Argument(..., help="Which example to reproduce, or 'all'."),
+    out: Path = typer.Option(Path("results"), "--out", "-o", help="Output directory (DIR/<example>/ per example)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+) -> None:
+    """Reproduce thesis examples: figures, results.json and an HTML report with a claims table.
+
+    Writes DIR/<example>/figure-<n>.png for every numbered thesis figure,
+    DIR/<example>/results.json, DIR/<example>/report.html and DIR/index.html.
+    Each example directory is written atomically. Seeds are fixed, so re-runs
+    give identical results.json files.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from rich.console import Console
+
+    from ..reproduce import reproduce as run
+
+    console = Console(stderr=True, highlight=False)
+    started = time.perf_counter()
+    try:
+        with (_QuietProgress() if quiet else _RichProgress(console)) as progress:
+            reports = run(target.value, out, progress=progress)
+    except KeyboardInterrupt:
+        sys.stderr.write("dvsc reproduce: interrupted; nothing half-written was left behind\n")
+        raise typer.Exit(code=130)
+    except Exception as exc:  # one line, non-zero exit
+        sys.stderr.write(f"dvsc reproduce: failed: {_one_line(exc)}\n")
+        raise typer.Exit(code=1)
+    if not quiet:
+        elapsed = time.perf_counter() - started
+        for rep in reports:
+            agree = sum(c.verdict == "agrees" for c in rep.claims)
+            console.print(
+                f"{rep.key}: {len(rep.figures)} figures, {len(rep.claims)} claims "
+                f"({agree} agree, {len(rep.claims) - agree} differ) -> {out / rep.key}"
+            )
+        console.print(f"report: {out / 'index.html'}  ({elapsed:.1f} s)")

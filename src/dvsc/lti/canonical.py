@@ -1,0 +1,66 @@
+"""MATLAB's controller-canonical ``tf2ss`` (thesis eqs. 2.52-2.54)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_vector
+from ..errors import InputError
+
+__all__ = ["tf2ss"]
+
+
+def tf2ss(num: Any, den: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Controller canonical realisation of a SISO transfer function, as MATLAB's ``tf2ss``.
+
+    Implements eqs. (2.52)-(2.55): with ``den`` made monic,
+    ``A = [-den(2:end); eye(n-1, n)]``, ``B = e1``, ``C = num`` padded on the
+    left to ``n + 1`` coefficients, minus ``D`` times the denominator, and
+    ``D`` the direct feedthrough (non-zero only when ``num`` and ``den`` have
+    the same degree).
+
+    Parameters
+    ----------
+    num, den : array_like
+        Polynomial coefficients, highest power first. Leading zeros of
+        ``den`` are dropped; ``num`` may have leading zeros.
+
+    Returns
+    -------
+    A (n, n), B (n, 1), C (1, n), D (1, 1) : ndarray
+
+    Raises
+    ------
+    InputError
+        If ``den`` is zero, or ``num`` has higher degree than ``den`` (improper).
+    """
+    num = as_vector(num, "num")
+    den = as_vector(den, "den")
+    nz = np.flatnonzero(den)
+    if nz.size == 0:
+        raise InputError("den must have a non-zero coefficient; got all zeros")
+    den = den[nz[0]:]
+    nzn = np.flatnonzero(num)
+    num = num[nzn[0]:] if nzn.size else np.zeros(1)
+    n = den.size - 1
+    if num.size > den.size:
+        raise InputError(
+            f"num has degree {num.size - 1} but den has degree {n}; tf2ss needs a proper "
+            "transfer function (deg num <= deg den)"
+        )
+    lead = den[0]
+    den = den / lead
+    num = num / lead
+    num = np.concatenate([np.zeros(den.size - num.size), num])
+    D = np.array([[num[0]]])
+    if n == 0:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), D
+    A = np.zeros((n, n))
+    A[0, :] = -den[1:] + 0.0  # "+ 0.0" turns -0.0 into 0.0
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    C = (num[1:] - num[0] * den[1:]).reshape(1, n)
+    return A, B, C, D

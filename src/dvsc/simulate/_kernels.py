@@ -1,0 +1,133 @@
+"""Compiled (numba) loops: the single-trajectory kernel and the batched, parallel one.
+
+Both follow the step order documented in :mod:`dvsc.simulate.closed_loop`
+exactly; the numpy reference loop there is the specification they are
+tested against (relative agreement ~1e-15, bound 1e-12).
+
+Batched layout: trajectories are processed in blocks of ``W`` (=8) lanes;
+every block keeps its states as ``[state, lane]`` arrays and every
+arithmetic statement is a loop over the lanes, which LLVM turns into SIMD
+(AVX2/AVX-512) instructions. Blocks run in parallel (``prange``). Inputs
+that vary with time are time-major (``[k, trajectory]``), so each step reads
+and writes contiguous lanes.
+
+Scaling: the Chapter 5 plant has B entries from 4e-5 to 1.5e10. A diagonal
+power-of-two state scaling changes no rounding in a matrix-vector product
+(every product and partial sum is scaled by the same power of two), so it
+cannot improve accuracy here; its only possible effect is on where
+subnormals start, and the flush threshold (see ``closed_loop``) removes
+those. The kernel therefore runs in the caller's coordinates, and results
+equal the reference loop's to rounding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+W = 8  # lanes per block
+
+_INF = np.inf
+
+
+@njit(cache=True)
+def filter_sequence(Ad, Bw, Cd, Dw, x0, v):  # pragma: no cover - compiled
+    n = Ad.shape[0]
+    N = v.shape[0]
+    nw = v.shape[1]
+    out = np.empty(N)
+    x = x0.copy()
+    xn = np.empty(n)
+    for k in range(N):
+        acc = 0.0
+        for j in range(n):
+            acc += Cd[j] * x[j]
+        for j in range(nw):
+            acc += Dw[j] * v[k, j]
+        out[k] = acc
+        for i in range(n):
+            a = 0.0
+            for j in range(n):
+                a += Ad[i, j] * x[j]
+            for j in range(nw):
+                a += Bw[i, j] * v[k, j]
+            xn[i] = a
+        for i in range(n):
+            x[i] = xn[i]
+    return out
+
+
+def run_single(L, reference, xd, r, xd0, d, v, x0, xi0, flush, record=True):
+    """Run the generated single-trajectory kernel; returns (outputs, X, XI, x_d).
+
+    With ``record=False`` the state arrays hold only the final states (one row).
+    """
+    from ..errors import SimulationError
+    from ._codegen import Structure, const_vector, get_kernel
+
+    N = d.size
+    n, m, nc = L.n, L.m, L.nc
+    if xd is not None:
+        mode, xd_in = 2, np.ascontiguousarray(xd, float)
+        Aref, Bref = np.zeros((nc, nc)), np.zeros(nc)
+    elif reference is not None:
+        mode, xd_in = 1, np.zeros((1, nc))
+        Aref, Bref = np.asarray(reference.A_ref, float), np.asarray(reference.B_ref, float)
+    else:
+        mode, xd_in = 0, np.zeros((1, nc))
+        Aref, Bref = np.zeros((nc, nc)), np.zeros(nc)
+    cst, masks = const_vector(L, Aref, Bref, per_plant=False)
+    d = np.ascontiguousarray(d, float)
+    v = np.ascontiguousarray(v, float)
+    r = np.ascontiguousarray(r, float)
+    S = Structure(n=n, m=m, nc=nc, per_plant=False, xd_mode=mode, d_kind=int(np.any(d != 0)),
+                  v_kind=int(np.any(v != 0)), r_kind=int(mode == 1 and np.any(r != 0)), sgn=bool(L.sgn),
+                  record=2 if record else 1, single=True, nz=masks)
+    kern = get_kernel(S)
+    names = ("y", "y_meas", "u", "u_c", "d_hat", "s_hat", "s")
+    out = {k: np.empty(N) for k in names}
+    rows = N + 1 if record else 1
+    X, XI, XD = np.empty((rows, n)), np.empty((rows, m)), np.zeros((rows, nc))
+    x0 = np.ascontiguousarray(x0, float)
+    xi0 = np.ascontiguousarray(xi0, float)
+    xd0 = np.ascontiguousarray(xd0, float)
+    X[0], XI[0] = x0, xi0
+    XD[0] = xd_in[0] if mode == 2 else (xd0 if mode == 1 else 0.0)
+    XF = np.empty(n + m)
+    status = kern(cst, x0, xi0, xd0, r, xd_in, d, v, out["y"], out["y_meas"], out["u"], out["u_c"],
+                  out["d_hat"], out["s_hat"], out["s"], X, XI, XD, XF, N, float(flush))
+    if status >= 0:
+        raise SimulationError(f"non-finite state in trajectory 0 at step {status}")
+    if not record:
+        X[0], XI[0] = XF[:n], XF[n:]
+    if mode == 2:
+        XD = xd_in
+    return out, X, XI, XD
+
+
+@njit(cache=True, parallel=True)
+def filter_batch(Ad, Bw, Cd, Dw, X0, V, out):  # pragma: no cover - compiled
+    """``out[k, t] += Cd x_t(k) + Dw v[k, t]``, ``x_t(k+1) = Ad x_t + Bw v[k, t]`` for every t."""
+    n = Ad.shape[0]
+    N = V.shape[0]
+    T = V.shape[1]
+    nw = V.shape[2]
+    for t in prange(T):
+        x = X0[t].copy()
+        xn = np.empty(n)
+        for k in range(N):
+            acc = 0.0
+            for j in range(n):
+                acc += Cd[j] * x[j]
+            for j in range(nw):
+                acc += Dw[j] * V[k, t, j]
+            out[k, t] += acc
+            for i in range(n):
+                a = 0.0
+                for j in range(n):
+                    a += Ad[i, j] * x[j]
+                for j in range(nw):
+                    a += Bw[i, j] * V[k, t, j]
+                xn[i] = a
+            for i in range(n):
+                x[i] = xn[i]

@@ -1,0 +1,297 @@
+"""Many closed-loop runs in one call: ``simulate_batch`` (numba, parallel over trajectories)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal, Sequence
+
+import numpy as np
+
+from .._validate import as_positive, as_scalar
+from ..errors import DimensionError, InputError, SimulationError
+from .closed_loop import DEFAULT_FLUSH, LoopArrays
+from .loop import DvscController, Observer, Plant, as_plant
+from .results import BatchResult
+from .signals import Disturbance, ShapedNoise, SumDisturbance, WhiteNoise, as_generator
+from .trajectory import ReferenceModel
+
+__all__ = ["simulate_batch"]
+
+_CHUNK = 256  # trajectories per noise-generation chunk (bounds memory)
+
+
+def _plants(plant: Any, T: int | None):
+    """Stack plants: one plant (shared) or a sequence of plants of equal size."""
+    if isinstance(plant, (list,)) or (isinstance(plant, tuple) and plant and isinstance(plant[0], Plant)):
+        ps = [as_plant(p)[0] for p in plant]
+        if not ps:
+            raise InputError("plant list is empty")
+        n = ps[0].n
+        for i, p in enumerate(ps):
+            if p.n != n:
+                raise DimensionError(f"plant {i} has {p.n} states; plant 0 has {n} (all must be the same size)")
+        Ap = np.stack([p.A for p in ps])
+        Bp = np.stack([p.B for p in ps])
+        Cp = np.stack([p.C for p in ps])
+        return ps[0], Ap, Bp, Cp, None
+    p, dt = as_plant(plant)
+    return p, p.A[None], p.B[None], p.C[None], dt
+
+
+def _per_traj(x: Any, T: int, width: int, name: str) -> np.ndarray:
+    a = np.zeros((1, width)) if x is None else np.asarray(x, float)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != width or a.shape[0] not in (1, T):
+        raise DimensionError(f"{name} must be ({width},) or ({T}, {width}); got {np.shape(x)}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite")
+    return np.ascontiguousarray(np.broadcast_to(a, (T, width)))
+
+
+def _time_major(x: Any, T: int, N: int, name: str) -> np.ndarray:
+    """Scalar, (N,), (T,) constant per trajectory, or (T, N) -> (N, 1) or (N, T)."""
+    a = np.asarray(x, float)
+    if a.ndim == 0:
+        return np.full((N, 1), float(a))
+    if a.ndim == 1 and a.size == N and (T == 1 or T != N):
+        return np.ascontiguousarray(a[:, None])
+    if a.ndim == 1 and a.size == T:
+        return np.ascontiguousarray(np.broadcast_to(a[None, :], (N, T)))
+    if a.ndim == 2 and a.shape == (T, N):
+        return np.ascontiguousarray(a.T)
+    raise DimensionError(f"{name} must be a scalar, ({N},), ({T},) or ({T}, {N}); got shape {a.shape}")
+
+
+def _seeds(seeds: Any, T: int):
+    """('per', [seed_i]) for a sequence of seeds; ('batch', Generator) for one seed / Generator / None."""
+    if seeds is None or isinstance(seeds, (int, np.integer, np.random.SeedSequence, np.random.Generator)):
+        return "batch", as_generator(seeds)
+    seeds = list(seeds)
+    if len(seeds) != T:
+        raise DimensionError(f"seeds must have one entry per trajectory ({T}); got {len(seeds)}")
+    return "per", seeds
+
+
+def _batch_random(term: Disturbance, N: int, ts: float, T: int, rng: np.random.Generator, out: np.ndarray):
+    """Add ``term``'s realizations for all trajectories to ``out`` (N, T), drawing in chunks."""
+    from ._kernels import filter_batch
+
+    if isinstance(term, WhiteNoise):
+        for c0 in range(0, T, _CHUNK):
+            c1 = min(T, c0 + _CHUNK)
+            out[:, c0:c1] += term.std * rng.standard_normal((N, c1 - c0))
+        return
+    if isinstance(term, ShapedNoise):
+        f = term.discrete(ts)
+        nf = f.Ad.shape[0]
+        L0 = None
+        if term.start == "stationary":
+            from .signals import _sqrt_psd
+
+            L0 = _sqrt_psd(f.Pss)
+        for c0 in range(0, T, _CHUNK):
+            c1 = min(T, c0 + _CHUNK)
+            nt = c1 - c0
+            x0 = (rng.standard_normal((nt, nf)) @ L0.T) if L0 is not None else np.zeros((nt, nf))
+            v = rng.standard_normal((N, nt, f.n_w))
+            filter_batch(f.Ad, f.Bw, f.Cd[0], f.Dw[0], np.ascontiguousarray(x0), v, out[:, c0:c1])
+        return
+    for i in range(T):  # generic random signal: one draw per trajectory from the shared generator
+        out[:, i] += term.sample(N, ts, rng)
+
+
+def _signal_matrix(sig: Any, N: int, ts: float, T: int, mode: str, seeds, which: int, name: str) -> np.ndarray:
+    """(N, 0) for none, (N, 1) shared, (N, T) per trajectory."""
+    if sig is None:
+        return np.zeros((N, 0))
+    if isinstance(sig, (list, tuple)) and sig and isinstance(sig[0], Disturbance):
+        if len(sig) != T:
+            raise DimensionError(f"{name}: give one Disturbance per trajectory ({T}); got {len(sig)}")
+        out = np.empty((N, T))
+        for i, s in enumerate(sig):
+            sd = None if mode == "batch" else _kid(seeds[i], which)
+            out[:, i] = s.sample(N, ts, seeds if mode == "batch" else sd)
+        return out
+    if not isinstance(sig, Disturbance):
+        return _time_major(sig, T, N, name)
+    if not sig.random:
+        return np.ascontiguousarray(sig.sample(N, ts)[:, None])
+    if mode == "per":
+        out = np.empty((N, T))
+        for i in range(T):
+            out[:, i] = sig.sample(N, ts, _kid(seeds[i], which))
+        return out
+    terms = sig.terms if isinstance(sig, SumDisturbance) else (sig,)
+    det = [t for t in terms if not t.random]
+    out = np.zeros((N, T))
+    if det:
+        out += sum(t.sample(N, ts) for t in det)[:, None]
+    for t in terms:
+        if t.random:
+            _batch_random(t, N, ts, T, seeds, out)
+    return out
+
+
+def _kid(seed: Any, which: int):
+    """Child ``which`` of ``SeedSequence(seed).spawn(2)``: the same as simulate_obdvsc(seed=seed)."""
+    if seed is None:
+        return None
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+    return ss.spawn(2)[which]
+
+
+def simulate_batch(
+    plant: Any,
+    observer: Observer,
+    controller: DvscController,
+    *,
+    n_steps: int,
+    ts: float | None = None,
+    n_traj: int | None = None,
+    reference: ReferenceModel | None = None,
+    setpoint: Any = 0.0,
+    disturbance: Any = None,
+    sensor_noise: Any = None,
+    seeds: Any = None,
+    x0: Any = None,
+    xi0: Any = None,
+    xd0: Any = None,
+    feedforward: bool = True,
+    loop: Literal["tracking", "error"] = "tracking",
+    record: Literal["none", "outputs", "states"] = "outputs",
+    metric_start: float = 0.0,
+    tpi: float | None = None,
+    flush: float = DEFAULT_FLUSH,
+) -> BatchResult:
+    """Run many OBDVSC trajectories in one compiled, parallel call.
+
+    Trajectories may differ in initial conditions (``x0``, ``xi0``, ``xd0``:
+    (n,) shared or (n_traj, n)), set points (scalar, (n_steps,), (n_traj,)
+    or (n_traj, n_steps)), disturbance realizations and plant matrices
+    (``plant`` a list of equal-size plants). Each trajectory follows exactly
+    the step order of :func:`simulate_obdvsc` and agrees with it to rounding.
+
+    Seeds: ``seeds`` a sequence (one per trajectory) makes trajectory ``i``
+    identical to ``simulate_obdvsc(..., seed=seeds[i])``. ``seeds`` an int
+    (or Generator/None) draws every trajectory's noise from one generator in
+    blocks (much faster; a realization then depends on ``n_traj`` too).
+
+    ``record``: ``"none"`` keeps final states and the in-kernel ``summary``
+    metrics only; ``"outputs"`` adds y, u, S_hat, d_hat (n_traj, n_steps);
+    ``"states"`` adds x and xi (n_traj, n_steps + 1, n). ``loop="error"``
+    feeds the observer ``y - r`` with ``x_d = 0`` (Figures 4.3 / 5.6).
+
+    Raises
+    ------
+    SimulationError
+        A state became non-finite; the message names the first such trajectory and step.
+    """
+    p0, Ap, Bp, Cp, dt = _plants(plant, n_traj)
+    L = LoopArrays(p0, observer, controller, feedforward=bool(feedforward))
+    if ts is None:
+        if dt is None:
+            raise InputError("ts must be given (or pass the plant as a discrete control.StateSpace)")
+        ts = dt
+    ts = as_positive(ts, "ts")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise InputError(f"n_steps must be a positive int; got {n_steps!r}")
+    N = int(n_steps)
+    cands = [Ap.shape[0]]
+    for a in (x0, xi0):
+        if a is not None and np.ndim(a) == 2:
+            cands.append(np.shape(a)[0])
+    if isinstance(seeds, (list, tuple, np.ndarray)):
+        cands.append(len(seeds))
+    if n_traj is None:
+        T = max(cands)
+    else:
+        T = int(n_traj)
+    if T < 1:
+        raise InputError(f"n_traj must be >= 1; got {T}")
+    if Ap.shape[0] not in (1, T):
+        raise DimensionError(f"{Ap.shape[0]} plants given for {T} trajectories")
+    if loop not in ("tracking", "error"):
+        raise InputError(f"loop must be 'tracking' or 'error'; got {loop!r}")
+    if record not in ("none", "outputs", "states"):
+        raise InputError(f"record must be 'none', 'outputs' or 'states'; got {record!r}")
+    flush = as_scalar(flush, "flush")
+    k0 = int(np.ceil(as_scalar(metric_start, "metric_start") / ts - 1e-9))
+
+    mode, sd = _seeds(seeds, T)
+    d = _signal_matrix(disturbance, N, ts, T, mode, sd, 0, "disturbance")
+    v = _signal_matrix(sensor_noise, N, ts, T, mode, sd, 1, "sensor_noise")
+    r = _time_major(setpoint, T, N, "setpoint")
+    if reference is not None:
+        if reference.A_ref.shape[0] != L.nc:
+            raise DimensionError(f"reference model has {reference.A_ref.shape[0]} states; controller has {L.nc}")
+        xd_mode, Aref, Bref = 1, np.ascontiguousarray(reference.A_ref), np.ascontiguousarray(reference.B_ref)
+    else:
+        xd_mode, Aref, Bref = 0, np.zeros((L.nc, L.nc)), np.zeros(L.nc)
+    if loop == "error":
+        xd_mode = 0
+        v = (v if v.shape[1] else np.zeros((N, 1))) - r
+        v = np.ascontiguousarray(v)
+    elif reference is None and np.any(r != 0):
+        raise InputError("a nonzero setpoint needs a reference model (reference=) or loop='error'")
+    x0a = _per_traj(x0, T, L.n, "x0")
+    xi0a = _per_traj(xi0, T, L.m, "xi0")
+    xd0a = _per_traj(xd0, T, L.nc, "xd0") if xd0 is not None else np.zeros((1, L.nc))
+
+    rec = {"none": 0, "outputs": 1, "states": 2}[record]
+    from ._codegen import Structure, const_vector, get_kernel
+
+    per_plant = Ap.shape[0] > 1
+    cst, masks = const_vector(L, Aref, Bref, per_plant=per_plant)
+    kind = lambda a: 0 if a.shape[1] == 0 else (1 if a.shape[1] == 1 else 2)  # noqa: E731
+    r_kind = 0 if not np.any(r != 0) else (1 if r.shape[1] == 1 else 2)
+    S = Structure(n=L.n, m=L.m, nc=L.nc, per_plant=per_plant, xd_mode=xd_mode, d_kind=kind(d), v_kind=kind(v),
+                  r_kind=r_kind, sgn=bool(L.sgn), record=rec, single=False, nz=masks)
+    kern = get_kernel(S)
+    if per_plant:
+        PM = np.ascontiguousarray(np.concatenate([Ap.reshape(T, -1), Bp, Cp], axis=1).T)
+    else:
+        PM = np.zeros((1, 1))
+    X = np.ascontiguousarray(x0a.T)
+    XI = np.ascontiguousarray(xi0a.T)
+    XD = np.ascontiguousarray(np.broadcast_to(xd0a, (T, L.nc)).T) if xd_mode else np.zeros((L.nc, 1))
+    shp = (N, T) if rec >= 1 else (1, 1)
+    o_y, o_u, o_sh, o_dh = (np.empty(shp) for _ in range(4))
+    if rec >= 2:
+        o_x = np.empty((N + 1, L.n, T))
+        o_xi = np.empty((N + 1, L.m, T))
+        o_x[0], o_xi[0] = X, XI
+    else:
+        o_x, o_xi = np.empty((1, 1, 1)), np.empty((1, 1, 1))
+    summ = np.zeros((7, T))
+    summ[6] = -1.0
+    status = np.full(T, -1, np.int64)
+    rr = r if r_kind else np.zeros((1, 1))
+    kern(cst, PM, X, XI, XD, np.ascontiguousarray(rr), np.ascontiguousarray(d) if d.shape[1] else np.zeros((1, 1)),
+         np.ascontiguousarray(v) if v.shape[1] else np.zeros((1, 1)), o_y, o_u, o_sh, o_dh, o_x, o_xi, summ,
+         status, N, k0, flush)
+    xf, xif = X.T, XI.T
+    summ = summ.T
+    badt = np.flatnonzero(status >= 0)
+    if badt.size:
+        t = int(badt[0])
+        raise SimulationError(
+            f"non-finite state in trajectory {t} at step {int(status[t])} "
+            f"({badt.size} trajectory(ies) failed; first listed)")
+    cnt = max(N - k0, 1)
+    summary = {
+        "rms": np.sqrt(summ[:, 0] / cnt),
+        "max_abs_error": summ[:, 1].copy(),
+        "rms_u": np.sqrt(summ[:, 2] / cnt),
+        "peak_u": summ[:, 3].copy(),
+        "fraction_outside": summ[:, 4] / cnt,
+        "reaching_violations": summ[:, 5].astype(np.int64),
+    }
+    kw: dict = {}
+    if rec >= 1:
+        kw.update(y=o_y.T, u=o_u.T, s_hat=o_sh.T, d_hat=o_dh.T,
+                  d=(np.broadcast_to(d, (N, T)).T if d.shape[1] else None), r=np.broadcast_to(r, (N, T)).T)
+    if rec >= 2:
+        kw.update(x=o_x.transpose(2, 0, 1), xi=o_xi.transpose(2, 0, 1))
+    return BatchResult(ts=ts, phi=L.phi, n_x=L.n_x, x_final=xf, xi_final=xif, summary=summary, tpi=tpi,
+                       info={"n_steps": N, "metric_start_step": k0, "loop": loop, "seeding": mode,
+                             "flush": flush}, **kw)

@@ -1,0 +1,279 @@
+"""Step responses of linear model-based compensator loops (Section 3.4.2, Figures 3.9 and 3.13).
+
+The servo loop of Figures 3.7-3.8: the error ``e = r - y`` drives the
+compensator ``K`` (``u = K e``; the negative-feedback convention ``u = -K y``
+of :func:`dvsc.design.ltr.compensator` with the reference added), which
+drives the design plant (for Example 3.1 the RPV with its input
+integrators, eqs. 3.8-3.9). For a constant reference ``r`` the response is
+computed exactly: in continuous time by the zero-order-hold transition
+matrices of the closed loop over the output grid (the input is constant, so
+ZOH is exact), in discrete time by iterating the closed-loop recursion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_matrix, as_positive, as_statespace_arrays, as_vector, check_AB, check_AC
+from ..errors import DimensionError, InputError, SimulationError
+
+__all__ = ["StepMetrics", "StepResponse", "servo_closed_loop", "step_response", "step_metrics", "design_step_response"]
+
+
+def _jsonable(v: Any) -> Any:
+    from ..analysis._common import jsonable
+
+    return jsonable(v)
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Per-output step-response figures (arrays of length p).
+
+    Attributes
+    ----------
+    final_value : ndarray
+        Exact steady-state output (closed-loop DC gain times ``r``).
+    steady_state_error : ndarray
+        ``r - final_value``.
+    settling_time : ndarray
+        Time after which ``|y - final| <= band * |final - y(0)|`` stays true
+        (default band 2 %); nan if it never settles inside the window.
+    rise_time : ndarray
+        10 % to 90 % rise time (nan if not reached).
+    overshoot_percent : ndarray
+        ``100 * max(0, (peak - final) / (final - y0))`` in the direction of the step.
+    peak : ndarray
+    band : float
+    """
+
+    final_value: np.ndarray
+    steady_state_error: np.ndarray
+    settling_time: np.ndarray
+    rise_time: np.ndarray
+    overshoot_percent: np.ndarray
+    peak: np.ndarray
+    band: float = 0.02
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: _jsonable(getattr(self, k)) for k in self.__dataclass_fields__}
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Response of the servo loop to a constant reference applied at ``t = 0``.
+
+    Attributes
+    ----------
+    t : ndarray (nt,)
+    y : ndarray (nt, p)
+    u : ndarray (nt, m)
+        Plant input (for Example 3.1 the input of the augmented plant,
+        i.e. the integrators' input).
+    ref : ndarray (p,)
+    dt : float or None
+    label : str or None
+    metrics : StepMetrics
+    """
+
+    t: np.ndarray
+    y: np.ndarray = field(repr=False)
+    u: np.ndarray = field(repr=False)
+    ref: np.ndarray
+    dt: float | None
+    label: str | None
+    metrics: StepMetrics
+
+    def to_dict(self, *, every: int = 1) -> dict[str, Any]:
+        sl = slice(None, None, max(1, int(every)))
+        return {
+            "label": self.label,
+            "dt": self.dt,
+            "ref": _jsonable(self.ref),
+            "t": _jsonable(self.t[sl]),
+            "y": _jsonable(self.y[sl]),
+            "u": _jsonable(self.u[sl]),
+            "metrics": self.metrics.to_dict(),
+        }
+
+    def plot(self, ax: Any = None) -> Any:
+        """Outputs against time with the reference levels."""
+        from ..analysis._plot import step_plot
+
+        return step_plot(self.t, self.y, ax=ax, label=self.label, ref=self.ref, discrete=False)
+
+
+def step_metrics(t: Any, y: Any, ref: Any, *, final_value: Any | None = None, band: float = 0.02) -> StepMetrics:
+    """Settling time, rise time, overshoot and steady-state error of each output.
+
+    ``final_value`` defaults to the last sample; pass the exact DC value
+    when known (as :func:`step_response` does).
+    """
+    t = as_vector(t, "t")
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1:
+        y = y[:, None]
+    if y.shape[0] != t.size:
+        raise DimensionError(f"y has {y.shape[0]} samples; t has {t.size}")
+    p = y.shape[1]
+    r = as_vector(ref, "ref", size=p)
+    band = as_positive(band, "band")
+    yf = y[-1] if final_value is None else as_vector(final_value, "final_value", size=p)
+    y0 = y[0]
+    ts = np.full(p, np.nan)
+    tr = np.full(p, np.nan)
+    os_ = np.zeros(p)
+    peak = np.zeros(p)
+    for i in range(p):
+        span = yf[i] - y0[i]
+        if span == 0:
+            ts[i] = 0.0
+            peak[i] = y[:, i].max()
+            continue
+        dev = np.abs(y[:, i] - yf[i]) > band * abs(span)
+        if not dev.any():
+            ts[i] = t[0]
+        elif not dev[-1]:
+            k = np.nonzero(dev)[0][-1]
+            ts[i] = t[k + 1]
+        norm = (y[:, i] - y0[i]) / span
+        k10 = np.nonzero(norm >= 0.1)[0]
+        k90 = np.nonzero(norm >= 0.9)[0]
+        if k10.size and k90.size:
+            tr[i] = t[k90[0]] - t[k10[0]]
+        pk = norm.max()
+        os_[i] = 100.0 * max(0.0, pk - 1.0)
+        peak[i] = y0[i] + pk * span
+    return StepMetrics(yf, r - yf, ts, tr, os_, peak, band)
+
+
+def servo_closed_loop(
+    A: Any, B: Any, C: Any, K: Any, *, dt: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Closed loop from ``r`` to ``y`` with ``u = K (r - y)``.
+
+    State ``[x; xi]`` (plant, compensator). Returns ``(Acl, Bcl, Ccl, Cu, Du)``
+    with ``y = Ccl [x; xi]`` and ``u = Cu [x; xi] + Du r``.
+    ``K`` is a python-control system or a tuple ``(Ak, Bk, Ck, Dk)``.
+    """
+    A, B = check_AB(A, B)
+    A, C = check_AC(A, C)
+    n, m = B.shape
+    p = C.shape[0]
+    if isinstance(K, tuple):
+        Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(x, dtype=float)) for x in K)
+        kdt = dt
+    else:
+        Ak, Bk, Ck, Dk, kdt = as_statespace_arrays(K, "K")
+        if (kdt is None) != (dt is None) or (dt is not None and not np.isclose(kdt, dt, rtol=1e-12)):
+            raise InputError(f"K has dt={kdt}; the plant has dt={dt}")
+    nk = Ak.shape[0]
+    if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
+        raise DimensionError(
+            f"K must map the plant's {p} outputs to its {m} inputs; got Bk {Bk.shape}, Ck {Ck.shape}, Dk {Dk.shape}"
+        )
+    Acl = np.block([[A - B @ Dk @ C, B @ Ck], [-Bk @ C, Ak]])
+    Bcl = np.vstack([B @ Dk, Bk])
+    Ccl = np.hstack([C, np.zeros((p, nk))])
+    Cu = np.hstack([-Dk @ C, Ck])
+    Du = Dk
+    return Acl, Bcl, Ccl, Cu, Du
+
+
+def step_response(
+    A: Any,
+    B: Any,
+    C: Any,
+    K: Any,
+    ref: Any,
+    *,
+    dt: float | None = None,
+    t_final: float = 1.5,
+    n_points: int = 1501,
+    label: str | None = None,
+    band: float = 0.02,
+) -> StepResponse:
+    """Response of the servo loop ``u = K (r - y)`` to the constant reference ``ref``.
+
+    Parameters
+    ----------
+    A, B, C : arrays
+        Design plant (discrete when ``dt`` is given).
+    K : control.StateSpace or (Ak, Bk, Ck, Dk)
+        Compensator (same time base).
+    ref : array (p,)
+        Reference, e.g. ``[-0.1, 0.1]`` (Section 3.4.2).
+    dt : float, optional
+        Sampling time (discrete loop: every sample up to ``t_final``).
+    t_final : float
+        Length of the response, s.
+    n_points : int
+        Continuous time: number of output instants on ``[0, t_final]``.
+    """
+    from .. import lti
+
+    A, B = check_AB(A, B)
+    A, C = check_AC(A, C)
+    p = C.shape[0]
+    r = as_vector(ref, "ref", size=p)
+    t_final = as_positive(t_final, "t_final")
+    Acl, Bcl, Ccl, Cu, Du = servo_closed_loop(A, B, C, K, dt=dt)
+    N = Acl.shape[0]
+    b = Bcl @ r
+    if dt is None:
+        n_points = int(n_points)
+        if n_points < 2:
+            raise InputError(f"n_points must be >= 2; got {n_points}")
+        t = np.linspace(0.0, t_final, n_points)
+        h = t[1] - t[0]
+        Phi, Gam = lti.c2d(Acl, b.reshape(-1, 1), h)
+        Gam = Gam[:, 0]
+        X = np.empty((n_points, N))
+        x = np.zeros(N)
+        for k in range(n_points):
+            X[k] = x
+            x = Phi @ x + Gam
+        ev = np.linalg.eigvals(Acl)
+        stable = bool(np.all(ev.real < 0))
+        xss = np.linalg.solve(Acl, -b) if stable else None
+    else:
+        dt = as_positive(dt, "dt")
+        nsteps = int(np.floor(t_final / dt + 1e-9))
+        t = np.arange(nsteps + 1) * dt
+        X = np.empty((nsteps + 1, N))
+        x = np.zeros(N)
+        for k in range(nsteps + 1):
+            X[k] = x
+            x = Acl @ x + b
+        ev = np.linalg.eigvals(Acl)
+        stable = bool(np.all(np.abs(ev) < 1))
+        xss = np.linalg.solve(np.eye(N) - Acl, b) if stable else None
+    if not np.all(np.isfinite(X)):
+        k = int(np.argmax(~np.all(np.isfinite(X), axis=1)))
+        raise SimulationError(f"the closed loop diverged to non-finite values at sample {k} (t = {t[k]:g} s)")
+    y = X @ Ccl.T
+    u = X @ Cu.T + Du @ r
+    yf = Ccl @ xss if xss is not None else y[-1]
+    metrics = step_metrics(t, y, r, final_value=yf, band=band)
+    if xss is None:
+        metrics = StepMetrics(
+            y[-1], r - y[-1], np.full(p, np.nan), metrics.rise_time, metrics.overshoot_percent, metrics.peak, band
+        )
+    return StepResponse(t, y, u, r, dt, label, metrics)
+
+
+def design_step_response(
+    design: Any,
+    ref: Any,
+    *,
+    t_final: float = 1.5,
+    n_points: int = 1501,
+    label: str | None = None,
+) -> StepResponse:
+    """:func:`step_response` of an :class:`dvsc.design.ltr.LTRDesign` (prediction form)."""
+    K = design.compensator("prediction")
+    lab = label if label is not None else f"rho = {design.rho:g}"
+    return step_response(design.A, design.B, design.C, K, ref, dt=design.dt, t_final=t_final, n_points=n_points, label=lab)

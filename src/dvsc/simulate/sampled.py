@@ -1,0 +1,114 @@
+"""Sampled-data view: the discrete OBDVSC loop driving the continuous plant through a ZOH.
+
+The controller output ``u(k)`` (and the input disturbance sample ``d(k)``)
+is held over ``[k ts, (k+1) ts)``. The plant state at the sample instants
+is then exactly the discrete simulation with ``(A, B) = c2d(Ac, Bc, ts)``;
+between samples, at ``t = k ts + j h`` (``h = ts / n_sub``)::
+
+    x(k ts + j h) = Phi_j x(k) + Gamma_j (u(k) + d(k)),
+    Phi_j = e^{Ac j h},  Gamma_j = int_0^{j h} e^{Ac s} ds Bc
+
+with each ``(Phi_j, Gamma_j)`` from an exact (power-of-two scaled) ZOH
+exponential, so no ODE integration and no error accumulation: every
+intersample point is computed from the sample it follows. The output at
+``j = 0`` is the discrete simulation's output itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_positive, as_statespace_arrays, check_AB, check_AC
+from ..errors import InputError
+from .closed_loop import simulate_obdvsc
+from .results import SimulationResult
+
+__all__ = ["sampled_data_response", "SampledDataResult", "intersample_matrices"]
+
+
+def intersample_matrices(Ac: Any, Bc: Any, ts: float, n_sub: int) -> tuple[np.ndarray, np.ndarray]:
+    """``Phi`` (n_sub, n, n) and ``Gamma`` (n_sub, n) for ``j h``, ``j = 0 .. n_sub - 1``, ``h = ts/n_sub``."""
+    from ..lti import c2d
+
+    Ac, Bc = check_AB(Ac, Bc)
+    ts = as_positive(ts, "ts")
+    n = Ac.shape[0]
+    Phi = np.empty((n_sub, n, n))
+    Gam = np.empty((n_sub, n))
+    Phi[0] = np.eye(n)
+    Gam[0] = 0.0
+    for j in range(1, n_sub):
+        P, Gm = c2d(Ac, Bc, j * ts / n_sub)
+        Phi[j] = P
+        Gam[j] = Gm[:, 0]
+    return Phi, Gam
+
+
+@dataclass(frozen=True)
+class SampledDataResult:
+    """Intersample output ``y_fine`` at times ``t_fine`` (``n_sub`` points per period) and the discrete run."""
+
+    t_fine: np.ndarray
+    y_fine: np.ndarray
+    x_fine: np.ndarray
+    n_sub: int
+    discrete: SimulationResult
+
+    def to_dict(self) -> dict:
+        return {"t_fine": self.t_fine.tolist(), "y_fine": self.y_fine.tolist(), "n_sub": self.n_sub,
+                "discrete": self.discrete.to_dict()}
+
+    def intersample_ripple(self) -> float:
+        """Largest ``|y_fine - y at the preceding sample|`` (how far the output moves between samples)."""
+        y = self.y_fine.reshape(-1, self.n_sub)
+        return float(np.max(np.abs(y - y[:, :1])))
+
+    def plot(self, ax: Any = None, *, tpi: float | None = None):
+        from ._plot import plot_sampled
+
+        return plot_sampled(self, ax=ax, tpi=tpi)
+
+
+def sampled_data_response(plant: Any, observer: Any, controller: Any, *, ts: float, n_steps: int,
+                          n_sub: int = 10, **kwargs: Any) -> SampledDataResult:
+    """Run the discrete loop on the ZOH-discretized continuous ``plant`` and add the exact intersample output.
+
+    Parameters
+    ----------
+    plant
+        Continuous plant: ``control.StateSpace`` (dt = 0) or ``(Ac, Bc, Cc)``.
+    observer, controller, ts, n_steps, **kwargs
+        As for :func:`simulate_obdvsc` (``seed``, ``disturbance``, ``reference``, ...).
+    n_sub
+        Output points per sample period (>= 1).
+    """
+    from ..lti import c2d
+
+    if isinstance(plant, tuple):
+        Ac, Bc, Cc = plant[:3]
+        dt = None
+    else:
+        Ac, Bc, Cc, D, dt = as_statespace_arrays(plant, "plant")
+    if dt:
+        raise InputError(f"plant must be continuous for the sampled-data view; got dt = {dt}")
+    Ac, Bc = check_AB(Ac, Bc)
+    Ac, Cc = check_AC(Ac, Cc)
+    if isinstance(n_sub, bool) or not isinstance(n_sub, (int, np.integer)) or n_sub < 1:
+        raise InputError(f"n_sub must be a positive int; got {n_sub!r}")
+    ts = as_positive(ts, "ts")
+    Ad, Bd = c2d(Ac, Bc, ts)
+    res = simulate_obdvsc((Ad, Bd, Cc), observer, controller, ts=ts, n_steps=n_steps, **kwargs)
+    Phi, Gam = intersample_matrices(Ac, Bc, ts, int(n_sub))
+    X = res.x[:-1]  # x(k), k = 0..N-1
+    w = res.u + res.d
+    Xf = np.einsum("jab,kb->kja", Phi, X) + w[:, None, None] * Gam[None, :, :]
+    Xf[:, 0, :] = X  # exact: the sample itself
+    c = Cc[0]
+    Yf = Xf @ c
+    Yf[:, 0] = res.y
+    N = res.n_steps
+    t = (np.arange(N)[:, None] * ts + np.arange(n_sub)[None, :] * (ts / n_sub)).ravel()
+    return SampledDataResult(t, Yf.ravel(), Xf.reshape(N * n_sub, -1), int(n_sub), res)

@@ -1,0 +1,62 @@
+"""The ``dvsc reproduce`` command: arguments, --quiet, failures."""
+
+from __future__ import annotations
+
+import typer
+from typer.testing import CliRunner
+
+from dvsc.commands.reproduce import register
+from reproduce_helpers import run_dvsc
+
+
+def _app() -> typer.Typer:
+    app = typer.Typer()
+
+    @app.callback()
+    def _main() -> None:
+        pass
+
+    register(app)
+    return app
+
+
+def test_unknown_example_is_rejected_with_nonzero_exit(tmp_path):
+    p = run_dvsc("reproduce", "example-9.9", "--out", str(tmp_path))
+    assert p.returncode != 0
+    assert "example-9.9" in p.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failure_gives_one_line_reason_and_writes_nothing(tmp_path, monkeypatch):
+    import dvsc.reproduce.runner as runner
+
+    def boom(key, *, progress=None):
+        raise RuntimeError("study exploded\nsecond line")
+
+    monkeypatch.setattr(runner, "compute", boom)
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(tmp_path / "o"), "--quiet"])
+    assert res.exit_code == 1
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert lines == ["dvsc reproduce: failed: RuntimeError: study exploded"]
+    assert not (tmp_path / "o" / "section-2.1").exists()
+
+
+def test_interrupt_exits_130(tmp_path, monkeypatch):
+    import dvsc.reproduce.runner as runner
+
+    def interrupted(key, *, progress=None):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "compute", interrupted)
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(tmp_path), "-q"])
+    assert res.exit_code == 130 and "interrupted" in res.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_quiet_prints_nothing_and_progress_is_shown_otherwise(tmp_path):
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(tmp_path / "q"), "--quiet"])
+    assert res.exit_code == 0, res.output
+    assert res.output == ""
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(tmp_path / "v")])
+    assert res.exit_code == 0, res.output
+    assert "section-2.1: 3 figures" in res.output and "index.html" in res.output
