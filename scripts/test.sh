@@ -11,6 +11,9 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e ".[test]"
 export MPLBACKEND=Agg
+# 2 pytest workers on 2 cores: one BLAS thread each (oversubscription made
+# small Riccati solves ~7x slower).
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 set +e
 .venv/bin/python -m pytest -n 2 -q "$@"
 rc=$?

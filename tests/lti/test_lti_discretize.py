@@ -10,7 +10,7 @@ from __future__ import annotations
 import control
 import numpy as np
 import pytest
-from lti_models import TS_DISK, continuous_models, disk_drive, goh, rpv, windage_mismatched
+from lti_models import TS_DISK, continuous_models, disk_drive, goh, rpv
 from lti_mp import rel_entrywise, van_loan_exact, zoh_exact
 from scipy.integrate import quad_vec
 from scipy.linalg import expm
@@ -169,3 +169,21 @@ def test_discretize_input_errors():
         c2d(Abad, B, ts)
     with pytest.raises(DimensionError, match="Q must have 4 rows"):
         van_loan(A, np.eye(4), np.eye(3), ts)
+
+
+def test_c2d_stiff_and_large_norm_agree_with_expm():
+    # far outside the thesis regime: many squarings; must still agree with SciPy norm-wise
+    A = np.array([[-1e6, 1.0, 0.0], [0.0, -1.0, 1e3], [0.0, 0.0, -5e2]])
+    B = np.array([[1.0], [0.0], [1.0]])
+    for ts in (1e-3, 1.0, 30.0):
+        Ad, Bd = c2d(A, B, ts)
+        M = np.zeros((4, 4))
+        M[:3, :3], M[:3, 3:] = A * ts, B * ts
+        E = expm(M)
+        assert np.linalg.norm(Ad - E[:3, :3]) <= 1e-12 * max(1.0, np.linalg.norm(E[:3, :3]))
+        assert np.linalg.norm(Bd - E[:3, 3:]) <= 1e-12 * max(1.0, np.linalg.norm(E[:3, 3:]))
+    # oscillatory with a large norm (100 squarings would be wrong without care)
+    A = np.array([[0.0, 1.0], [-1e8, 0.0]])
+    Ad, Bd = c2d(A, np.array([[0.0], [1.0]]), 1e-2)
+    w = 1e4
+    np.testing.assert_allclose(Ad, [[np.cos(w * 1e-2), np.sin(w * 1e-2) / w], [-w * np.sin(w * 1e-2), np.cos(w * 1e-2)]], rtol=1e-9, atol=1e-12)

@@ -139,3 +139,34 @@ def test_kalman_errors():
         dlqe(np.diag([0.5, 0.2]), np.eye(2), C, np.eye(2), 0.0)
     with pytest.raises(InputError, match="ts must be > 0"):
         lqed(A, np.eye(2), C, np.eye(2), 1.0, 0.0)
+
+
+def test_noise_covariance_checks():
+    A = np.diag([0.5, 0.2])
+    C = np.array([[1.0, 1.0]])
+    with pytest.raises(InputError, match=r"Q \(process noise covariance\) must be symmetric"):
+        dlqe(A, np.eye(2), C, np.array([[1.0, 0.5], [0.0, 1.0]]), 1.0)
+    with pytest.raises(InputError, match=r"Q \(process noise covariance\) must be positive semi-definite"):
+        lqe(-np.eye(2), np.eye(2), C, np.diag([1.0, -2.0]), 1.0)
+    with pytest.raises(InputError, match="R must be positive definite; its smallest eigenvalue is -1"):
+        dlqe(A, np.eye(2), C, np.eye(2), -1.0)
+
+
+def test_agrees_with_python_control_where_it_is_right():
+    """control.dlqe returns only the prediction gain L = A M (not MATLAB's M); control.lqe matches lqe."""
+    import control
+
+    rng = np.random.default_rng(2)
+    A = 0.5 * rng.standard_normal((4, 4))
+    G = rng.standard_normal((4, 2))
+    C = rng.standard_normal((1, 4))
+    Q, R = np.eye(2), 0.3 * np.eye(1)
+    L_c, P_c, _ = control.dlqe(A, G, C, Q, R)
+    k = dlqe(A, G, C, Q, R)
+    np.testing.assert_allclose(k.L, L_c, rtol=1e-10)
+    np.testing.assert_allclose(k.P, P_c, rtol=1e-10)
+    assert np.max(np.abs(k.M - L_c)) > 1e-2  # M differs from control's L: the thesis needs M
+    L_c, P_c, _ = control.lqe(A - np.eye(4), G, C, Q, R)
+    kc = lqe(A - np.eye(4), G, C, Q, R)
+    np.testing.assert_allclose(kc.L, L_c, rtol=1e-10)
+    np.testing.assert_allclose(kc.P, P_c, rtol=1e-10)

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 from dvsc.lti import c2d, c2d_delay, dlqe, dlqr, lqe, lqr, place, match_poles
 
-SETTINGS = dict(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomize: the same examples on every run (no flaky CI), still 40 distinct systems per property
+SETTINGS = dict(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 @st.composite

@@ -245,3 +245,64 @@ def test_fallback_solvers_agree_with_scipy():
         np.testing.assert_allclose(_sda(Ad, B, Q, R, N), Xd, rtol=1e-9, atol=1e-12)
         Xc = sla.solve_continuous_are(A, B, Q, R, s=N)
         np.testing.assert_allclose(_kleinman(A, B, Q, R, N), Xc, rtol=1e-9, atol=1e-12)
+
+
+def test_result_plots_and_no_matplotlib_at_import(chapter5):
+    import subprocess
+    import sys
+
+    code = "import sys, dvsc.lti; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from dvsc.lti import dlqe, place
+
+    A, B, C = chapter5
+    ax = dlqr(A, B, 1e14 * C.T @ C, 1.0).plot()
+    assert len(ax.lines) >= 2  # unit circle + poles
+    ax = place(A, B, [0.5, 0.6, 0.7, 0.8]).plot()
+    assert ax.get_legend() is not None
+    ax = dlqe(A, np.diag([0.05, 0, 0, 0]), C, np.diag([1.0, 0, 0, 0]), 1.0).plot()
+    assert ax.get_title().startswith("dlqe")
+    plt.close("all")
+
+
+def test_residual_tolerance_is_enforced(chapter5):
+    A, B, C = chapter5
+    with pytest.raises(RiccatiError, match=r"relative residual is .* the tolerance is 1e-30"):
+        dlqr(A, B, 1e10 * C.T @ C, 1.0, tol=1e-30)
+
+
+def test_ill_conditioned_coordinates_get_a_hint():
+    """x = D U z with D = diag(2^k), |k| <= 20, after the rotation U: forming T^-1 A T loses
+    about cond(T)^2 eps, the residual cannot be evaluated below that, and the error says so."""
+    rng = np.random.default_rng(5)
+    n = int(rng.integers(2, 7))
+    A = rng.standard_normal((n, n)) / np.sqrt(n)
+    B = rng.standard_normal((n, 1))
+    M = rng.standard_normal((n, n))
+    Q = M @ M.T
+    U, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    S = np.diag(2.0 ** rng.integers(-20, 21, n)) @ U
+    Si = np.linalg.inv(S)
+    assert dlqr(A, B, Q, 1.0).residual <= 1e-14
+    with pytest.raises(RiccatiError, match="round-off floor of evaluating the residual itself"):
+        dlqr(Si @ A @ S, Si @ B, S.T @ Q @ S, 1.0)
+    # the same scaling applied *after* the rotation (x = U D z) is undone exactly by dvsc's scaling
+    S2 = U @ np.diag(2.0 ** rng.integers(-20, 21, n))
+    S2i = np.linalg.inv(S2)
+    r2 = dlqr(S2i @ A @ S2, S2i @ B, S2.T @ Q @ S2, 1.0)
+    assert r2.residual <= 1e-12
+
+
+@pytest.mark.parametrize("k", [0, 6, 12, 18])
+def test_lqrd_chapter5_continuous_cost(k):
+    # continuous disk drive (listing C.1) with a continuous cost rho C'C, ts = 40e-6
+    A, B, C = disk_drive()
+    res = lqrd(A, B, 10.0**k * C.T @ C, 1.0, TS_DISK)
+    assert res.residual <= 1e-10 and res.residual_original <= 1e-10
+    assert np.max(np.abs(res.poles)) < 1

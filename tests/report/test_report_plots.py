@@ -70,3 +70,10 @@ def test_saved_png_is_byte_identical_across_runs(tmp_path):
     a, b = draw(tmp_path / "a.png"), draw(tmp_path / "b.png")
     assert a[:8] == b"\x89PNG\r\n\x1a\n"
     assert a == b
+
+
+def test_bode_phase_starts_on_matlab_branch():
+    w = np.logspace(0, 2, 20)
+    h = -1.0 / w**2 + 0j  # double integrator 1/(jw)^2: np.angle gives +180 deg
+    _, ax_ph = plots.bode_plot([{"omega": w, "response": h}])
+    np.testing.assert_allclose(ax_ph.lines[0].get_ydata(), -180.0)

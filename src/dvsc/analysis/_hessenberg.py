@@ -76,106 +76,85 @@ def reduce_batch(
     return Hq, Bq, Cq
 
 
-def _kernel_py(Hq, Bq, Cq, s, out):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, error_model="numpy")
+def _solve_point(Hk, Bk, Ck, sj, W, X, out_kj):  # pragma: no cover - compiled
+    """One point: out_kj = Ck (sj I - Hk)^{-1} Bk, using the work arrays W, X."""
+    n = Hk.shape[0]
+    m = Bk.shape[1]
+    p = Ck.shape[0]
+    # W = [sI - Hq | Bq]; row r of a Hessenberg matrix starts at column r-1
+    for r in range(n):
+        c0 = r - 1 if r > 0 else 0
+        for c in range(c0, n):
+            W[r, c] = -Hk[r, c]
+        W[r, r] += sj
+        for c in range(m):
+            W[r, n + c] = Bk[r, c]
+    # forward elimination with adjacent-row pivoting (1-norm of the complex
+    # pivot); a swap and the elimination are fused into one pass over the row
+    for i in range(n - 1):
+        a0 = W[i, i]
+        a1 = W[i + 1, i]
+        if abs(a1.real) + abs(a1.imag) > abs(a0.real) + abs(a0.imag):
+            ell = a0 / a1
+            W[i, i] = a1
+            for c in range(i + 1, n + m):
+                top = W[i + 1, c]
+                bot = W[i, c]
+                W[i, c] = top
+                W[i + 1, c] = bot - ell * top
+        elif a1 != 0:
+            ell = a1 / a0
+            for c in range(i + 1, n + m):
+                W[i + 1, c] -= ell * W[i, c]
+    # back substitution with the upper-triangular factor
+    for i in range(n - 1, -1, -1):
+        dinv = 1.0 / W[i, i]
+        for c in range(m):
+            acc = W[i, n + c]
+            for q in range(i + 1, n):
+                acc -= W[i, q] * X[q, c]
+            X[i, c] = acc * dinv
+    for a in range(p):
+        for c in range(m):
+            acc = 0j
+            for q in range(n):
+                acc += Ck[a, q] * X[q, c]
+            out_kj[a, c] = acc
+
+
+# frequencies handled by one task of the parallel kernel (work arrays are
+# allocated once per task)
+_BLOCK = 64
+
+
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def _kernel(Hq, Bq, Cq, s, out):  # pragma: no cover - compiled
     N, n, _ = Hq.shape
     m = Bq.shape[2]
-    p = Cq.shape[1]
     nw = s.shape[0]
-    for kj in prange(N * nw):
-        k = kj // nw
-        j = kj - k * nw
+    nb = (nw + _BLOCK - 1) // _BLOCK
+    for t in prange(N * nb):
+        k = t // nb
+        j0 = (t - k * nb) * _BLOCK
+        j1 = min(nw, j0 + _BLOCK)
         W = np.empty((n, n + m), dtype=np.complex128)
         X = np.empty((n, m), dtype=np.complex128)
-        sj = s[j]
-        # W = [sI - Hq | Bq]; row r of a Hessenberg matrix starts at column r-1
-        for r in range(n):
-            c0 = r - 1 if r > 0 else 0
-            for c in range(c0, n):
-                W[r, c] = -Hq[k, r, c]
-            W[r, r] += sj
-            for c in range(m):
-                W[r, n + c] = Bq[k, r, c]
-        # forward elimination, adjacent-row pivoting (1-norm of the complex pivot)
-        for i in range(n - 1):
-            a0 = W[i, i]
-            a1 = W[i + 1, i]
-            if abs(a1.real) + abs(a1.imag) > abs(a0.real) + abs(a0.imag):
-                for c in range(i, n + m):
-                    t = W[i, c]
-                    W[i, c] = W[i + 1, c]
-                    W[i + 1, c] = t
-            sub = W[i + 1, i]
-            if sub != 0:
-                ell = sub / W[i, i]
-                for c in range(i + 1, n + m):
-                    W[i + 1, c] -= ell * W[i, c]
-        # back substitution with the upper-triangular factor
-        for i in range(n - 1, -1, -1):
-            dinv = 1.0 / W[i, i]
-            for c in range(m):
-                acc = W[i, n + c]
-                for q in range(i + 1, n):
-                    acc -= W[i, q] * X[q, c]
-                X[i, c] = acc * dinv
-        for a in range(p):
-            for c in range(m):
-                acc = 0j
-                for q in range(n):
-                    acc += Cq[k, a, q] * X[q, c]
-                out[k, j, a, c] = acc
+        for j in range(j0, j1):
+            _solve_point(Hq[k], Bq[k], Cq[k], s[j], W, X, out[k, j])
 
 
-def _kernel_serial_py(Hq, Bq, Cq, s, out):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, error_model="numpy")
+def _kernel_serial(Hq, Bq, Cq, s, out):  # pragma: no cover - compiled
     N, n, _ = Hq.shape
     m = Bq.shape[2]
-    p = Cq.shape[1]
     nw = s.shape[0]
-    for kj in range(N * nw):
-        k = kj // nw
-        j = kj - k * nw
-        W = np.empty((n, n + m), dtype=np.complex128)
-        X = np.empty((n, m), dtype=np.complex128)
-        sj = s[j]
-        # W = [sI - Hq | Bq]; row r of a Hessenberg matrix starts at column r-1
-        for r in range(n):
-            c0 = r - 1 if r > 0 else 0
-            for c in range(c0, n):
-                W[r, c] = -Hq[k, r, c]
-            W[r, r] += sj
-            for c in range(m):
-                W[r, n + c] = Bq[k, r, c]
-        # forward elimination, adjacent-row pivoting (1-norm of the complex pivot)
-        for i in range(n - 1):
-            a0 = W[i, i]
-            a1 = W[i + 1, i]
-            if abs(a1.real) + abs(a1.imag) > abs(a0.real) + abs(a0.imag):
-                for c in range(i, n + m):
-                    t = W[i, c]
-                    W[i, c] = W[i + 1, c]
-                    W[i + 1, c] = t
-            sub = W[i + 1, i]
-            if sub != 0:
-                ell = sub / W[i, i]
-                for c in range(i + 1, n + m):
-                    W[i + 1, c] -= ell * W[i, c]
-        # back substitution with the upper-triangular factor
-        for i in range(n - 1, -1, -1):
-            dinv = 1.0 / W[i, i]
-            for c in range(m):
-                acc = W[i, n + c]
-                for q in range(i + 1, n):
-                    acc -= W[i, q] * X[q, c]
-                X[i, c] = acc * dinv
-        for a in range(p):
-            for c in range(m):
-                acc = 0j
-                for q in range(n):
-                    acc += Cq[k, a, q] * X[q, c]
-                out[k, j, a, c] = acc
+    W = np.empty((n, n + m), dtype=np.complex128)
+    X = np.empty((n, m), dtype=np.complex128)
+    for k in range(N):
+        for j in range(nw):
+            _solve_point(Hq[k], Bq[k], Cq[k], s[j], W, X, out[k, j])
 
-
-_kernel = njit(cache=True, nogil=True, parallel=True, error_model="numpy")(_kernel_py)
-_kernel_serial = njit(cache=True, nogil=True, error_model="numpy")(_kernel_serial_py)
 
 # Below this many (system, frequency) points the thread-pool start-up of the
 # parallel kernel costs more than it saves.

@@ -20,7 +20,7 @@ Loops follow the thesis's recovery at the plant output (Sections 3.1, 4.2):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Literal, Sequence
+from typing import Any, Callable, Literal
 
 import numpy as np
 import scipy.optimize
@@ -523,9 +523,9 @@ def compensator_loop_batch(
     (default) uses ``G K = C Phi H - E_o`` with ``E_o`` from eq. (3.26) at the
     frequencies where recovery is good (``|E_o| <= sigma_min(C Phi H)/2``):
     with cheap-control gains (``|F| ~ 1/sqrt(rho)``) the product loses up to
-    ``|F|`` times round-off there (measured: 5e-4 relative at 1e-3 rad/s for
-    the RPV at ``rho = 1e-15``; the eq. 3.26 route gives 1e-8, checked
-    against 50-digit arithmetic).
+    ``|F|`` times round-off there (measured for the RPV O'Dell design at
+    ``rho = 1e-15``, against 50-digit arithmetic: product 2e-9 relative at
+    1e-3 rad/s, the eq. 3.26 route 2e-12).
     """
     A, C, H, B, F = _check_ltr(A, B, C, F, H)
     Gw = freqresp_batch(A, B, C, None, omega, dt=dt)  # (nw, p, m)

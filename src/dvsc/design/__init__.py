@@ -39,6 +39,7 @@ from .hyperplane import (
     PlacementHyperplane,
     QLTRDesign,
     TangConstraint,
+    WeightProblem,
     WeightSolution,
     lqr_hyperplane,
     nearest_psd_on_hyperplane,
@@ -48,6 +49,7 @@ from .hyperplane import (
     project_psd,
     qltr_hyperplanes,
     tang_constraint,
+    weight_problem,
 )
 
 __all__ = [
@@ -65,6 +67,8 @@ __all__ = [
     "tang_constraint",
     "WeightSolution",
     "nearest_weight",
+    "WeightProblem",
+    "weight_problem",
     "HyperplaneProjection",
     "nearest_psd_on_hyperplane",
     "nearest_symmetric_on_hyperplane",

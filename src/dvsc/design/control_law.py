@@ -82,8 +82,11 @@ def _out(v: np.ndarray) -> np.ndarray | float:
 
 def _gb(G: np.ndarray, B: np.ndarray) -> float:
     gb = float(G @ B[:, 0])
-    if gb == 0 or not np.isfinite(gb):
-        raise InputError(f"G B must be nonzero (the laws divide by it); got G B = {gb}")
+    if not np.isfinite(gb) or abs(gb) <= 1e-13 * float(np.abs(G) @ np.abs(B[:, 0])):
+        raise InputError(
+            f"G B must be nonzero (the laws divide by it); got G B = {gb:.3g}, which is zero to "
+            f"rounding relative to |G| |B| = {float(np.abs(G) @ np.abs(B[:, 0])):.3g}"
+        )
     return gb
 
 

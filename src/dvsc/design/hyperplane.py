@@ -104,6 +104,8 @@ __all__ = [
     "nearest_symmetric_on_hyperplane",
     "WeightSolution",
     "nearest_weight",
+    "WeightProblem",
+    "weight_problem",
     "HyperplaneDesign",
     "lqr_hyperplane",
     "QLTRDesign",
@@ -163,7 +165,7 @@ def _single_input(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _eig_scaled(M: np.ndarray, T: np.ndarray) -> np.ndarray:
-    return np.linalg.eigvals(M * (1.0 / T)[:, None] * T[None, :])
+    return np.linalg.eigvals(M * (1.0 / T)[:, None] * T[None, :]).astype(complex)
 
 
 def _pole_plot(ax, poles, marks: dict[str, complex], title: str):
@@ -595,6 +597,57 @@ def _metric_basis(A_s: np.ndarray, b_s: np.ndarray, T: np.ndarray, metric: str) 
     return L_s, cond
 
 
+@dataclass(frozen=True)
+class WeightProblem(_Result):
+    """The nearest-weight problem in metric coordinates ``z`` (``x_s = L_s z``, ``x = T x_s``).
+
+    ``min ||X - Xd||_F  s.t.  <W, X> = c  (and X >= 0)`` with ``X = L_s' Q_s L_s``,
+    ``Xd = L_s' Qd_s L_s``, ``W = sym(v_z w_z')``, ``c = -R``: exactly what
+    :func:`nearest_psd_on_hyperplane` solves inside :func:`nearest_weight`
+    (and what the benchmark hands to cvxpy).
+    """
+
+    Xd: np.ndarray
+    W: np.ndarray
+    c: float
+    L_s: np.ndarray
+    T: np.ndarray
+    vz: np.ndarray
+    wz: np.ndarray
+    Qd: np.ndarray
+    R: float
+    metric: str
+    metric_condition: float
+    constraint: TangConstraint
+
+
+def weight_problem(
+    A: Any, B: Any, Qd: Any, alpha: float, *, R: float = 1.0, metric: Metric = "reachability"
+) -> WeightProblem:
+    """Build the nearest-weight problem of :func:`nearest_weight` in its metric coordinates."""
+    A, B = _single_input(A, B)
+    n = A.shape[0]
+    Qd = as_matrix(Qd, "Qd", shape=(n, n))
+    if not np.allclose(Qd, Qd.T, rtol=1e-12, atol=0):
+        raise InputError("Qd must be symmetric")
+    Qd = 0.5 * (Qd + Qd.T)
+    R = as_positive(R, "R")
+    con = tang_constraint(A, B, alpha)
+    T = con.T
+    A_s = A * (1.0 / T)[:, None] * T[None, :]
+    b_s = B[:, 0] / T
+    L_s, cond = _metric_basis(A_s, b_s, T, metric)
+    Qd_s = Qd * T[:, None] * T[None, :]
+    Xd = L_s.T @ Qd_s @ L_s
+    vz = np.linalg.solve(L_s, con.v / T)
+    wz = np.linalg.solve(L_s, con.w / T)
+    Wz = 0.5 * (np.outer(vz, wz) + np.outer(wz, vz))
+    return WeightProblem(
+        Xd=0.5 * (Xd + Xd.T), W=Wz, c=-R, L_s=L_s, T=T, vz=vz, wz=wz, Qd=Qd, R=R, metric=metric,
+        metric_condition=cond, constraint=con,
+    )
+
+
 def nearest_weight(
     A: Any,
     B: Any,
@@ -614,25 +667,11 @@ def nearest_weight(
     procedure (Section 2.4.2); :func:`lqr_hyperplane` adds ``F``, ``G`` and
     the checks.
     """
-    A, B = _single_input(A, B)
-    n = A.shape[0]
-    Qd = as_matrix(Qd, "Qd", shape=(n, n))
-    if not np.allclose(Qd, Qd.T, rtol=1e-12, atol=0):
-        raise InputError("Qd must be symmetric")
-    Qd = 0.5 * (Qd + Qd.T)
-    R = as_positive(R, "R")
     if method not in ("least_squares", "constrained"):
         raise InputError(f"method must be 'least_squares' or 'constrained'; got {method!r}")
-    con = tang_constraint(A, B, alpha)
-    T = con.T
-    A_s = A * (1.0 / T)[:, None] * T[None, :]
-    b_s = B[:, 0] / T
-    L_s, cond = _metric_basis(A_s, b_s, T, metric)
-    Qd_s = Qd * T[:, None] * T[None, :]
-    Xd = L_s.T @ Qd_s @ L_s
-    vz = np.linalg.solve(L_s, con.v / T)
-    wz = np.linalg.solve(L_s, con.w / T)
-    Wz = 0.5 * (np.outer(vz, wz) + np.outer(wz, vz))
+    wp = weight_problem(A, B, Qd, alpha, R=R, metric=metric)
+    con, T, L_s, Xd, Wz, vz, wz, R, Qd = wp.constraint, wp.T, wp.L_s, wp.Xd, wp.W, wp.vz, wp.wz, wp.R, wp.Qd
+    cond = wp.metric_condition
     vs, ws_ = con.v / T, con.w / T
     if method == "least_squares":
         sol = nearest_symmetric_on_hyperplane(Xd, Wz, -R)

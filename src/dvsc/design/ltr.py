@@ -28,7 +28,7 @@ from typing import Any, Literal, Sequence
 import numpy as np
 
 from .._validate import as_matrix, as_positive, check_AB, check_AC
-from ..errors import DimensionError, InputError
+from ..errors import InputError
 
 __all__ = ["LTRDesign", "lqg_ltr", "recover_target", "compensator", "compensator_matrices"]
 

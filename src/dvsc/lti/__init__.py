@@ -8,7 +8,7 @@ accuracy). See the README section "Numerical notes" for the measured figures.
 from __future__ import annotations
 
 from .canonical import tf2ss
-from .discretize import c2d, c2d_delay, c2d_sys, expm_scaled, van_loan
+from .discretize import c2d, c2d_delay, c2d_sys, expm1_scaled, expm_scaled, van_loan
 from .kalman import DiscreteKalmanResult, KalmanResult, dlqe, lqe, lqed
 from .place import PlacementResult, left_eigenvector, match_poles, place
 from .riccati import LQRResult, RiccatiSolution, care, dare, dlqr, lqr, lqrd, riccati_residual
@@ -20,6 +20,7 @@ __all__ = [
     "c2d_delay",
     "van_loan",
     "expm_scaled",
+    "expm1_scaled",
     "tf2ss",
     "lqr",
     "dlqr",

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._validate import as_matrix, as_positive, as_scalar, as_square, as_statespace_arrays, check_AB
-from ..errors import DimensionError, InputError
+from ..errors import InputError
 from .scaling import _balance_vector
 
 __all__ = ["c2d", "c2d_sys", "c2d_delay", "van_loan", "expm_scaled", "expm1_scaled"]
@@ -74,9 +74,10 @@ def expm_scaled(M: Any) -> np.ndarray:
 
 
 def c2d(A: Any, B: Any, ts: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretization.
+    """Exact zero-order-hold discretization (MATLAB ``[Ad, Bd] = c2d(A, B, ts)``).
 
-    ``Ad = e^{A ts}``, ``Bd = int_0^ts e^{A s} ds B`` (ERRATA: MATLAB's
+    Produces eqs. (2.56)-(2.57) from the Goh plant and eq. (5.7) from listing
+    C.1 (ERRATA: eq. 5.8 is printed 10x too small). ``Ad = e^{A ts}``, ``Bd = int_0^ts e^{A s} ds B`` (ERRATA: MATLAB's
     ``c2d``), from the exponential of the block matrix ``[[A, B], [0, 0]] ts``
     after exact power-of-two balancing.
 

@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_matrix, as_positive, as_square, check_AB, check_AC
-from ..errors import DimensionError
-from ._common import ToDictMixin
+from ..errors import DimensionError, InputError
+from ._common import ToDictMixin, pole_map
 from .riccati import care, dare
 
 __all__ = ["KalmanResult", "DiscreteKalmanResult", "lqe", "dlqe", "lqed"]
@@ -37,6 +37,10 @@ class KalmanResult(ToDictMixin):
     residual_original: float = float("nan")
     newton_steps: int = 0
     stability_margin: float = float("nan")
+
+    def plot(self, ax=None):
+        """Estimator pole map; returns the axes."""
+        return pole_map(ax, self.poles, discrete=False, title="lqe estimator poles")
 
 
 @dataclass(frozen=True)
@@ -64,6 +68,10 @@ class DiscreteKalmanResult(ToDictMixin):
     Qd: np.ndarray | None = None
     Rd: np.ndarray | None = None
 
+    def plot(self, ax=None):
+        """Estimator pole map (with the unit circle); returns the axes."""
+        return pole_map(ax, self.poles, discrete=True, title="dlqe estimator poles")
+
 
 def _gqg(A, G, C, Q, R, N):
     A, C = check_AC(A, C)
@@ -84,6 +92,18 @@ def _gqg(A, G, C, Q, R, N):
         if N.shape != (q, p):
             raise DimensionError(f"N is {N.shape[0]}x{N.shape[1]}; it must be {q}x{p}")
         GN = G @ N
+    asym = np.linalg.norm(Q - Q.T)
+    if asym > 1e-10 * max(np.linalg.norm(Q), np.finfo(float).tiny):
+        raise InputError(
+            f"Q (process noise covariance) must be symmetric; ||Q - Q'||_F / ||Q||_F = "
+            f"{asym / np.linalg.norm(Q):.3g}"
+        )
+    eq = np.linalg.eigvalsh(0.5 * (Q + Q.T))
+    if eq[0] < -1e-10 * max(abs(eq[0]), abs(eq[-1]), np.finfo(float).tiny):
+        raise InputError(
+            f"Q (process noise covariance) must be positive semi-definite; its smallest "
+            f"eigenvalue is {eq[0]:.3g} (largest {eq[-1]:.3g})"
+        )
     W = G @ Q @ G.T
     return A, C, 0.5 * (W + W.T), R, GN
 

@@ -20,8 +20,9 @@ Example 2.1 (discrete Goh plant, ts = 40e-6) ``scipy.signal.place_poles``
 and ``control.place`` (which calls it) on the unscaled data reach relative
 pole errors of 2.2e-5; on the Chapter 5 trajectory poles (listing C.2,
 ``exp(roots(den) ts)``) they miss by 0.75 (m = 0.4) and 1.04 (m = 0.2),
-i.e. the poles are not placed at all; ``control.acker`` fails outright
-(a shape error on these inputs). Here: 4e-16 on Example 2.1; on Chapter 5
+i.e. the poles are not placed at all (``control.acker(A, B, poles)`` raised
+a numpy matmul shape error on these inputs in 0.10.2; not pursued). Here:
+4e-16 on Example 2.1; on Chapter 5
 the simple poles are placed to 5e-14 and the nearly double real pole of
 ``den`` to 3e-7 forward error with backward error 1e-17 (the gain is exact;
 a double pole's eigenvalues scatter like sqrt(round-off)).
@@ -36,9 +37,9 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
-from .._validate import as_matrix, as_scalar, as_square, check_AB
+from .._validate import as_scalar, as_square, check_AB
 from ..errors import DesignError, DimensionError, InputError, PlacementError
-from ._common import ToDictMixin
+from ._common import ToDictMixin, pole_map
 from .scaling import input_scaling, state_scaling
 
 __all__ = ["PlacementResult", "place", "left_eigenvector", "match_poles"]
@@ -63,6 +64,13 @@ class PlacementResult(ToDictMixin):
     max_rel_error: float
     backward_error: float = float("nan")
     method: str = "hessenberg-ackermann"
+
+    def plot(self, ax=None, *, discrete: bool = True):
+        """Requested (o) and achieved (x) poles; returns the axes."""
+        return pole_map(
+            ax, self.achieved, discrete=discrete, requested=self.requested,
+            title=f"placement, max rel. error {self.max_rel_error:.1e}",
+        )
 
 
 def match_poles(requested: np.ndarray, achieved: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

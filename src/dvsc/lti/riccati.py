@@ -35,11 +35,12 @@ Measured baselines (SciPy 1.17.1, python-control 0.10.2; the test
 * Chapter 5 ``dlqr`` (disk drive of listing C.1 discretized at ts = 40e-6,
   Q = rho C'C, R = 1): SciPy's ``solve_discrete_are`` (and ``control.dlqr``,
   which calls it) on the *unscaled* data does find the stabilizing solution
-  (unlike GNU Octave, ERRATA), with relative residual 1e-16 ... 1e-14 up to
-  rho = 1e12, 1.9e-12 ... 8.7e-12 for rho = 1e13 ... 1e16, 4.0e-11 at 1e17 and
-  7.2e-10 at rho = 1e18 (above the 1e-10 target). The first solve in
-  scaled coordinates is no better by itself (worst 4.0e-9 at rho = 1e17);
-  one Newton (Hewer) step brings every decade rho = 1 ... 1e18 to <= 1e-15.
+  (unlike GNU Octave, ERRATA), with relative residual between 2e-17 and
+  4e-14 up to rho = 1e12, 1.9e-12 ... 8.7e-12 for rho = 1e13 ... 1e16,
+  4.0e-11 at 1e17 and 7.2e-10 at rho = 1e18 (above the 1e-10 target). The
+  first solve in scaled coordinates is no better by itself (worst 4.0e-9 at
+  rho = 1e17); at most one Newton (Hewer) step brings every decade
+  rho = 1 ... 1e18 to <= 8.6e-16 (8.1e-16 when re-evaluated at 50 digits).
 * RPV ``lqr`` (integrator-augmented model of listing B.1, Q = Caug'Caug,
   R = rho I): SciPy's ``solve_continuous_are`` / ``control.lqr`` unscaled give
   residual 1.1e-12 at rho = 1e-10, 7.2e-11 at 1e-12 and 0.41 at rho = 1e-15,
@@ -51,14 +52,14 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
 
 from .._validate import as_matrix, as_positive, check_AB
 from ..errors import DimensionError, InputError, RiccatiError
-from ._common import ToDictMixin
+from ._common import ToDictMixin, pole_map
 from .scaling import input_scaling, pow2, state_scaling
 
 __all__ = ["RiccatiSolution", "LQRResult", "care", "dare", "lqr", "dlqr", "lqrd", "riccati_residual"]
@@ -123,6 +124,11 @@ class LQRResult(ToDictMixin):
     Rd: np.ndarray | None = None
     Nd: np.ndarray | None = None
 
+    def plot(self, ax=None):
+        """Closed-loop pole map (unit circle for discrete designs); returns the axes."""
+        kind = "dlqr" if self.discrete else "lqr"
+        return pole_map(ax, self.poles, discrete=self.discrete, title=f"{kind} poles, residual {self.residual:.1e}")
+
 
 # ----------------------------------------------------------------------------- residuals
 
@@ -159,6 +165,30 @@ def _res_continuous(A, B, Q, R, N, X):
     return Res, rel, RiL
 
 
+def _evaluation_floor(A, B, Q, R, N, X, discrete):
+    """eps * (size of the residual's terms in absolute value) / (the residual's denominator).
+
+    The relative residual cannot be evaluated in floating point below about this
+    value; it is about eps when the terms do not cancel and larger when they do.
+    """
+    aA, aB, aX = np.abs(A), np.abs(B), np.abs(X)
+    if discrete:
+        L = B.T @ X @ A + N.T
+        G = R + B.T @ X @ B
+        GiL = np.linalg.lstsq(G, L, rcond=None)[0]
+        big = aA.T @ aX @ aA + aX + np.abs(L.T) @ np.abs(GiL) + np.abs(Q)
+        big = big + np.abs(GiL).T @ (aB.T @ aX @ aA)  # rounding in forming L
+        den = (
+            np.linalg.norm(A.T @ X @ A) + np.linalg.norm(X) + np.linalg.norm(L.T @ GiL) + np.linalg.norm(Q)
+        )
+    else:
+        L = B.T @ X + N.T
+        RiL = np.linalg.lstsq(R, L, rcond=None)[0]
+        big = 2 * aA.T @ aX + np.abs(L.T) @ np.abs(RiL) + np.abs(Q) + np.abs(RiL).T @ (aB.T @ aX)
+        den = 2 * np.linalg.norm(A.T @ X) + np.linalg.norm(L.T @ RiL) + np.linalg.norm(Q)
+    return float(_EPS * np.linalg.norm(big) / den) if den > 0 else 0.0
+
+
 def riccati_residual(A: Any, B: Any, Q: Any, R: Any, X: Any, N: Any | None = None, *, discrete: bool) -> float:
     """Relative residual of ``X`` in the DARE (``discrete=True``) or CARE (see module docstring)."""
     A, B, Q, R, N = _check(A, B, Q, R, N)
@@ -190,7 +220,7 @@ def _check(A, B, Q, R, N):
     return A, B, Q, R, N
 
 
-def _check_symmetric(M, name, scale):
+def _check_symmetric(M, name):
     asym = np.linalg.norm(M - M.T)
     if asym > 1e-10 * max(np.linalg.norm(M), np.finfo(float).tiny):
         raise InputError(
@@ -199,24 +229,30 @@ def _check_symmetric(M, name, scale):
         )
 
 
-def _check_weights(Q_s, R_s, N_s):
-    """Q symmetric PSD, R symmetric PD, [[Q, N], [N', R]] PSD (checked in scaled coordinates)."""
-    _check_symmetric(Q_s, "Q", 1.0)
-    _check_symmetric(R_s, "R", 1.0)
+def _check_weights(Q_s, R_s, N_s, Q, R):
+    """Q symmetric PSD, R symmetric PD, [[Q, N], [N', R]] PSD.
+
+    Checked in the scaled coordinates (definiteness is invariant under the
+    congruence); the messages quote the eigenvalues of the given ``Q``, ``R``.
+    """
+    _check_symmetric(Q_s, "Q")
+    _check_symmetric(R_s, "R")
     Q_s = 0.5 * (Q_s + Q_s.T)
     R_s = 0.5 * (R_s + R_s.T)
     er = np.linalg.eigvalsh(R_s)
-    if er[0] <= 100 * _EPS * max(abs(er[-1]), np.finfo(float).tiny) or er[-1] <= 0:
+    if er[0] <= R_s.shape[0] * _EPS * max(abs(er[-1]), np.finfo(float).tiny) or er[-1] <= 0:
+        e0 = np.linalg.eigvalsh(0.5 * (R + R.T))
         raise InputError(
-            f"R must be positive definite; its smallest eigenvalue is {er[0]:.3g} "
-            f"(largest {er[-1]:.3g})"
+            f"R must be positive definite; its smallest eigenvalue is {e0[0]:.3g} "
+            f"(largest {e0[-1]:.3g})"
         )
     eq = np.linalg.eigvalsh(Q_s)
     qn = max(abs(eq[-1]), abs(eq[0]), np.finfo(float).tiny)
     if eq[0] < -1e-10 * qn:
+        e0 = np.linalg.eigvalsh(0.5 * (Q + Q.T))
         raise InputError(
-            f"Q must be positive semi-definite; its smallest eigenvalue is {eq[0]:.3g} "
-            f"(largest {eq[-1]:.3g})"
+            f"Q must be positive semi-definite; its smallest eigenvalue is {e0[0]:.3g} "
+            f"(largest {e0[-1]:.3g})"
         )
     if np.any(N_s):
         Qr = Q_s - N_s @ sla.solve(R_s, N_s.T, assume_a="pos")
@@ -245,13 +281,18 @@ def _pbh(A_s, B_s, lam):
 _PBH_TOL = 1e-12
 
 
-def _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete):
+def _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete, dual=False):
     """Name the existence condition that fails (stabilizability, or modes on the stability boundary)."""
     ev = np.linalg.eigvals(A_s)
     what = "|lambda| >= 1" if discrete else "Re(lambda) >= 0"
     for lam in _unstable(ev, discrete):
         marg = _pbh(A_s, B_s, lam)
         if marg < _PBH_TOL:
+            if dual:
+                return (
+                    f"(A, C) is not detectable: the mode lambda = {complex(lam):.6g} ({what}) "
+                    f"is unobservable (scaled PBH margin {marg:.2g})"
+                )
             return (
                 f"(A, B) is not stabilizable: the mode lambda = {complex(lam):.6g} ({what}) "
                 f"is uncontrollable (scaled PBH margin sigma_min([A - lambda I, B]) = {marg:.2g})"
@@ -265,6 +306,12 @@ def _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete):
         if on:
             v = V[:, k]
             obs = float(np.real(np.conj(v) @ Qr @ v)) / max(np.linalg.norm(Qr), np.finfo(float).tiny)
+            if obs < 1e-12 and dual:
+                return (
+                    f"the mode lambda = {complex(lam):.6g} lies on the "
+                    f"{'unit circle' if discrete else 'imaginary axis'} and is not excited by the "
+                    "process noise (G Q G'), so no stabilizing filter solution exists"
+                )
             if obs < 1e-12:
                 return (
                     f"the mode lambda = {complex(lam):.6g} lies on the "
@@ -343,13 +390,7 @@ def _lyap_direct(Ak, Res, discrete):
         return sla.solve_continuous_lyapunov(Ak.T, -Res)
 
 
-def _solve(
-    A, B, Q, R, N, *, discrete: bool, tol: float, maxit: int = 30, dual: bool = False
-) -> RiccatiSolution:
-    A, B, Q, R, N = _check(A, B, Q, R, N)
-    n, m = B.shape
-    # --- exact power-of-two scaling: x = T x_s, u = S u_s, cost / c
-    T = state_scaling(A, B)
+def _scale(A, B, Q, R, N, T):
     A_s = A * (1.0 / T)[:, None] * T[None, :]
     B_s = B / T[:, None]
     S = input_scaling(B_s)
@@ -357,9 +398,17 @@ def _solve(
     Q_s = Q * T[:, None] * T[None, :]
     R_s = R * S[:, None] * S[None, :]
     N_s = N * T[:, None] * S[None, :]
-    Q_s, R_s = _check_weights(Q_s, R_s, N_s)
-    c = float(pow2(np.array([max(np.linalg.norm(R_s, 2), np.finfo(float).tiny)]))[0])
-    Q_s, R_s, N_s = Q_s / c, R_s / c, N_s / c
+    return A_s, B_s, Q_s, R_s, N_s, S
+
+
+def _solve(
+    A, B, Q, R, N, *, discrete: bool, tol: float, maxit: int = 30, dual: bool = False
+) -> RiccatiSolution:
+    A, B, Q, R, N = _check(A, B, Q, R, N)
+    # --- exact power-of-two scaling: x = T x_s, u = S u_s, cost / c
+    T = state_scaling(A, B)
+    A_s, B_s, Q_s, R_s, N_s, S = _scale(A, B, Q, R, N, T)
+    _check_weights(Q_s, R_s, N_s, Q, R)
     # --- stabilizability (PBH on the unstable modes) before solving
     ev = np.linalg.eigvals(A_s)
     what = "|lambda| >= 1" if discrete else "Re(lambda) >= 0"
@@ -377,6 +426,20 @@ def _solve(
                 f"is uncontrollable (scaled PBH margin sigma_min([A - lambda I, B]) = {marg:.2g} "
                 f"< {_PBH_TOL:g}); no stabilizing Riccati solution exists"
             )
+    # (tried and dropped: a second attempt with a scaling that also balances
+    # sqrt|Q_ii|; it did not rescue listing A.1's disturbance-state dlqe at the
+    # printed Q (up to 1e40): SciPy finds no finite solution there and the
+    # doubling iteration converges to a solution with a closed-loop pole near
+    # -6.2, so a RiccatiError is raised; at Q * 1e-16 it solves to 1e-16.)
+    return _attempt(A, B, Q, R, N, T, discrete=discrete, tol=tol, maxit=maxit, dual=dual)
+
+
+def _attempt(A, B, Q, R, N, T, *, discrete, tol, maxit, dual) -> RiccatiSolution:
+    A_s, B_s, Q_s, R_s, N_s, S = _scale(A, B, Q, R, N, T)
+    Q_s = 0.5 * (Q_s + Q_s.T)
+    R_s = 0.5 * (R_s + R_s.T)
+    c = float(pow2(np.array([max(np.linalg.norm(R_s, 2), np.finfo(float).tiny)]))[0])
+    Q_s, R_s, N_s = Q_s / c, R_s / c, N_s / c
     resf = _res_discrete if discrete else _res_continuous
 
     def refine(X):
@@ -443,14 +506,14 @@ def _solve(
         if ok and cand[1] <= tol:
             break
     if best is None:
-        why = _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete)
+        why = _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete, dual)
         raise RiccatiError(
             f"no stabilizing solution of the {'discrete' if discrete else 'continuous'} Riccati "
             f"equation: {why or '; '.join(errors)}"
         )
     X, rel, K_s, steps, rel0, poles, margin, method, stable = best
     if not stable:
-        why = _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete)
+        why = _diagnose(A_s, B_s, Q_s, R_s, N_s, discrete, dual)
         k = int(np.argmax(np.abs(poles) if discrete else np.real(poles)))
         raise RiccatiError(
             "the Riccati solution is not stabilizing: closed-loop pole "
@@ -458,9 +521,17 @@ def _solve(
             + (f"; {why}" if why else "")
         )
     if not rel <= tol:
+        floor = _evaluation_floor(A_s, B_s, Q_s, R_s, N_s, X, discrete)
+        hint = ""
+        if rel <= 100 * floor:
+            hint = (
+                f"; this is the round-off floor of evaluating the residual itself in these "
+                f"coordinates (about {floor:.1g}: the terms cancel), so the problem is "
+                "ill-conditioned as posed; pose it in better-conditioned state coordinates"
+            )
         raise RiccatiError(
             f"the Riccati solution's relative residual is {rel:.3g} after {steps} Newton "
-            f"step(s) (first solve by {method}: {rel0:.3g}); the tolerance is {tol:.3g}"
+            f"step(s) (first solve by {method}: {rel0:.3g}); the tolerance is {tol:.3g}" + hint
         )
     # --- map back: X = c T^-1 X_s T^-1, K = S K_s T^-1
     Xo = c * X / T[:, None] / T[None, :]
@@ -539,7 +610,8 @@ def _to_lqr(sol: RiccatiSolution, **extra) -> LQRResult:
 def lqr(A: Any, B: Any, Q: Any, R: Any, N: Any | None = None, *, tol: float = 1e-10) -> LQRResult:
     """Continuous LQR: minimise ``int x'Qx + u'Ru + 2 x'Nu dt`` with ``u = -K x``.
 
-    As MATLAB's ``lqr`` (used in Section 3.4 with ``Q = C'C``, ``R = rho I``),
+    As MATLAB's ``lqr`` (used in Section 3.4 / listing B.1 with ``Q = C'C``,
+    ``R = rho I``, ``rho -> 0`` for recovery, Lemma 3.1),
     but with the Riccati solution checked (relative residual, stability) and
     refined; see :func:`care` for the errors.
     """
@@ -549,8 +621,8 @@ def lqr(A: Any, B: Any, Q: Any, R: Any, N: Any | None = None, *, tol: float = 1e
 def dlqr(A: Any, B: Any, Q: Any, R: Any, N: Any | None = None, *, tol: float = 1e-10) -> LQRResult:
     """Discrete LQR: minimise ``sum x'Qx + u'Ru + 2 x'Nu`` with ``u(k) = -K x(k)``.
 
-    As MATLAB's ``dlqr`` (Chapter 5 uses ``Q = rho C'C``, ``R = 1``), checked
-    and refined; see :func:`dare` for the errors.
+    As MATLAB's ``dlqr`` (Chapter 5 uses ``Q = rho C'C``, ``R = 1``, the
+    weighting of eq. (4.3)), checked and refined; see :func:`dare` for the errors.
     """
     return _to_lqr(dare(A, B, Q, R, N, tol=tol))
 

@@ -15,8 +15,7 @@ from typing import Any, Literal
 import numpy as np
 import scipy.linalg as sla
 
-from .._validate import as_matrix, as_square, check_AB, check_AC
-from ..errors import DimensionError
+from .._validate import as_square, check_AB, check_AC
 
 __all__ = [
     "state_scaling",
@@ -38,7 +37,9 @@ def pow2(x: np.ndarray) -> np.ndarray:
 
 def _balance_vector(M: np.ndarray) -> np.ndarray:
     """Power-of-two diagonal ``d`` with ``diag(d)^-1 M diag(d)`` balanced (LAPACK gebal, no permutation)."""
-    _, (d, _perm) = sla.matrix_balance(M, permute=False, separate=True)
+    # (SciPy casts LAPACK's unused permutation output to int, which can warn; we use only d)
+    with np.errstate(invalid="ignore"):
+        _, (d, _perm) = sla.matrix_balance(M, permute=False, separate=True)
     return pow2(np.asarray(d, dtype=float))
 
 
@@ -64,10 +65,8 @@ def state_scaling(A: Any, B: Any | None = None, C: Any | None = None) -> np.ndar
     """
     A = as_square(A, "A")
     n = A.shape[0]
-    blocks_top = [A]
     if B is not None:
         A, B = check_AB(A, B)
-        blocks_top.append(B)
     if C is not None:
         A, C = check_AC(A, C)
     m = 0 if B is None else B.shape[1]
@@ -78,12 +77,12 @@ def state_scaling(A: Any, B: Any | None = None, C: Any | None = None) -> np.ndar
     if B is not None:
         M[:n, n:n + m] = B
     if C is not None:
-        # outputs as extra states driven by the states: column n+m+.. gets C rows
         M[n + m:, :n] = C
-        # and feed back (norm-neutral link) so the output rows are balanced too
+    # the input rows and output columns are zero, so gebal leaves the inputs and
+    # outputs unscaled: B and C enter as fixed couplings the states balance against
     d = _balance_vector(M)
     T = d[:n]
-    # normalise so the scaling is centred at 1 (keeps the states' absolute size)
+    # normalise (by a power of two) so that the geometric mean of T is about 1
     T = T / pow2(np.array([np.exp(np.mean(np.log(T)))]))[0]
     return T
 

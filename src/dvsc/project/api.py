@@ -99,8 +99,9 @@ class CheckResult:
             f"  observer: {s.observer.form}, augmentation {s.observer.augmentation}, feedforward {s.observer.feedforward}",
             f"  {len(s.scenarios)} scenario(s); family: {len(s.family.members) if s.family else 0} member(s); "
             f"sweep: {'%d x %d' % (len(s.sweep.alpha), len(s.sweep.rho)) if s.sweep else 'none'}",
-            "  " + self.diagnostics.summary().replace("\n", "\n  "),
+            "  " + "\n  ".join(l for l in self.diagnostics.summary().splitlines() if not l.startswith("WARNING")),
         ]
+        lines += [f"  WARNING: {w}" for w in self.warnings]
         return "\n".join(lines)
 
 
@@ -317,22 +318,34 @@ class DesignRun:
             lines.append("  auto rho: " + self.auto.message)
         if self.robustness is not None:
             lines.append("  robustness: " + self.robustness.summary())
-        for w in c.warnings:
-            lines.append(f"  WARNING: {w}")
         return "\n".join(lines)
 
 
 def _evaluate_rho(spec, chk: CheckResult):
+    """rho -> H4's relative recovery error below the target crossover (dB) for the qLTR design at rho."""
+    from ..analysis.recovery import recovery_error
+
+    p = chk.plant
+
     def ev(rho: float) -> float:
-        (d,) = hyperplane_designs(spec, chk.plant, chk.target.H, chk.parameters.alpha, [rho])
-        a = analyse_hyperplane(chk.plant, chk.target, d, chk.parameters.alpha, chk.omega, rho)
-        return a.recovery_error_db
+        (d,) = hyperplane_designs(spec, p, chk.target.H, chk.parameters.alpha, [rho])
+        rec = recovery_error(p.A, p.B, p.C, np.atleast_2d(d.F), chk.target.H, chk.omega, dt=p.ts, on_defective="skip")
+        return float(rec.max_relative_error_db_below_crossover)
     return ev
 
 
+#: auto-rho results of this process, by file text (the search is deterministic)
+_AUTO_CACHE: dict[str, AutoRhoResult] = {}
+
+
 def design_file(path: str | Path, *, out: str | Path | None = None, family: bool = True,
-                progress: Progress = None) -> DesignRun:
-    """``dvsc design FILE --out DIR`` (see :class:`DesignRun`); writes ``design.json``, ``index.html`` and figures."""
+                progress: Progress = None, analyse: str = "all") -> DesignRun:
+    """``dvsc design FILE --out DIR`` (see :class:`DesignRun`); writes ``design.json``, ``index.html`` and figures.
+
+    ``family=False`` skips the robustness evaluation; ``analyse="chosen"``
+    designs only the chosen hyperplane (the first rho of a list), as
+    :func:`simulate_file` does.
+    """
     say = progress or (lambda s: None)
     chk = check_file(path)
     spec = chk.spec
@@ -342,13 +355,17 @@ def design_file(path: str | Path, *, out: str | Path | None = None, family: bool
     if h.method == "qltr" and h.rho == "auto":
         say("searching rho (auto)")
         a = h.auto
-        auto = auto_rho(_evaluate_rho(spec, chk), tolerance_db=a.tolerance_db, rho_min=a.rho_min, rho_max=a.rho_max,
-                        refine=a.refine, diagnostics=chk.diagnostics)
+        key = Path(spec.path).read_text(encoding="utf-8")
+        auto = _AUTO_CACHE.get(key)
+        if auto is None:
+            auto = auto_rho(_evaluate_rho(spec, chk), tolerance_db=a.tolerance_db, rho_min=a.rho_min, rho_max=a.rho_max,
+                            refine=a.refine, diagnostics=chk.diagnostics)
+            _AUTO_CACHE[key] = auto
         if not math.isfinite(auto.rho):
             raise InfeasibleError(f"{spec.path}: hyperplane.rho = \"auto\": {auto.message}")
         rhos = [auto.rho]
     elif h.method == "qltr":
-        rhos = list(h.rho)
+        rhos = list(h.rho) if analyse == "all" else list(h.rho)[:1]
     else:
         rhos = [None]
     say("designing hyperplanes")
@@ -405,7 +422,7 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
                   progress: Progress = None) -> SimulationRun:
     """``dvsc simulate FILE --out DIR``: scenarios, figures (``<scenario>.png``) and ``metrics.json``."""
     say = progress or (lambda s: None)
-    d = design_file(path, family=False, progress=progress)
+    d = design_file(path, family=False, progress=progress, analyse="chosen")
     spec = d.spec
     chosen = d.design
     names = scenarios or [s.name for s in spec.scenarios]

@@ -276,10 +276,15 @@ def _db_or_inf(g) -> float:
     return 20 * math.log10(g)
 
 
-def _margins(L_sys_or_resp):
+def _margins(L, omega: np.ndarray | None = None):
+    """H4's margins, searched on the analysis grid (crossings are then refined to full precision)."""
     from ..analysis.margins import margins
 
-    return margins(L_sys_or_resp)
+    if omega is not None:
+        ts = float(L.dt)
+        w = np.unique(np.concatenate([omega[omega < math.pi / ts], [math.pi / ts]]))
+        return margins(L, omega=w)
+    return margins(L)
 
 
 def analyse_hyperplane(plant: SampledPlant, target: TargetDesign, design: Any, alpha: float, omega: np.ndarray,
@@ -302,7 +307,7 @@ def analyse_hyperplane(plant: SampledPlant, target: TargetDesign, design: Any, a
     stable = bool(np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0)
     K = compensator_system(plant, F, H)
     try:
-        m = _margins(plant.statespace() * K)
+        m = _margins(plant.statespace() * K, omega)
     except (DvscError, ValueError, np.linalg.LinAlgError):
         m = None
     ps = float(rec.compensator.peak_sensitivity)

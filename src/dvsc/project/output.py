@@ -153,9 +153,9 @@ def _design_html(run, figs) -> str:
         rb = run.robustness
         parts.append("<h2>Robustness over the plant family</h2>")
         parts.append(f"<p>{escape(rb.summary())}</p>")
-        parts.append(_table(["member", "stable", "spectral radius", "GM (dB)", "PM (deg)", "max|S| (dB)"],
-                            [[m.name, m.stable, f"{m.spectral_radius:.5g}", fmt(m.gain_margin_db), fmt(m.phase_margin_deg),
-                              fmt(20 * math.log10(m.peak_sensitivity)) if m.peak_sensitivity > 0 else "-"] for m in rb.members]))
+        parts.append(_table(["#", "member", "stable", "spectral radius", "GM (dB)", "PM (deg)", "max|S| (dB)"],
+                            [[i, m.name, m.stable, f"{m.spectral_radius:.5g}", fmt(m.gain_margin_db), fmt(m.phase_margin_deg),
+                              fmt(20 * math.log10(m.peak_sensitivity)) if m.peak_sensitivity > 0 else "-"] for i, m in enumerate(rb.members)]))
     for f in figs:
         parts.append(f"<figure><img src=\"{f}\" alt=\"{f}\"><figcaption>{f}</figcaption></figure>")
     return _page(f"dvsc design {run.spec.name}", "\n".join(parts))

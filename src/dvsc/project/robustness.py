@@ -17,7 +17,7 @@ Per member:
   model).
 
 The summary gives the mean over members and the worst case of each figure
-(smallest margin, largest peak sensitivity / spectral radius / error /
+(smallest margin - for the gain margin the one nearest 0 dB, either sign -, largest peak sensitivity / spectral radius / error /
 settling time; a run that never settles counts as worst), and names the
 **worst member**: an unstable member if there is one (largest spectral
 radius), else the one with the largest peak sensitivity ``max |S|``
@@ -111,15 +111,17 @@ class RobustnessResult:
 
         if ax is None:
             _, ax = new_figure(figsize=(7.5, 4.2))
-        names = [m.name for m in self.members]
+        names = [f"#{i}" for i in range(len(self.members))]
         vals = [20 * math.log10(m.peak_sensitivity) if m.peak_sensitivity > 0 and math.isfinite(m.peak_sensitivity) else np.nan
                 for m in self.members]
         colors = ["#0000cc" if m.stable else "#cc0000" for m in self.members]
         ax.bar(range(len(names)), vals, color=colors)
         ax.set_xticks(range(len(names)))
-        ax.set_xticklabels(names, rotation=60, ha="right", fontsize=6)
+        ax.set_xticklabels(names, fontsize=7)
+        ax.set_xlabel("family member (see the table / design.json for its changes)")
         ax.set_ylabel("peak sensitivity max|S| (dB)")
-        ax.set_title(f"Plant family: worst member {self.worst_member}", fontsize=10)
+        k = next(i for i, m in enumerate(self.members) if m.name == self.worst_member)
+        ax.set_title(f"Plant family ({len(self.members)} members; red = unstable): worst #{k}", fontsize=10)
         ax.grid(True, axis="y", linewidth=0.4, alpha=0.6)
         return ax
 
@@ -132,8 +134,10 @@ _WORSE_LOW = {"gain_margin_db", "phase_margin_deg"}
 def evaluate_family(spec: DesignSpec, nominal: SampledPlant, F: np.ndarray, G: np.ndarray, params, observer,
                     *, scenarios: tuple | None = None, method: str = "kernel") -> RobustnessResult:
     """Evaluate the nominal design on every family member (see module docstring)."""
-    from ..analysis.margins import margins
+    from .design import _margins, frequency_grid
     from .scenarios import run_scenario
+
+    omega = frequency_grid(spec, nominal.ts)
 
     fam = spec.family
     names = fam.scenarios if fam.scenarios is not None else tuple(s.name for s in spec.scenarios)
@@ -148,7 +152,7 @@ def evaluate_family(spec: DesignSpec, nominal: SampledPlant, F: np.ndarray, G: n
             Acl, K = inside_layer_loop(p, F, observer, spec.observer.feedforward)
             rho = float(np.max(np.abs(np.linalg.eigvals(Acl))))
             try:
-                mg = margins(p.statespace() * K)
+                mg = _margins(p.statespace() * K, omega)
                 gm, pm, ms = float(mg.gm_db), float(mg.pm), float(mg.peak_sensitivity)
             except (DvscError, ValueError, np.linalg.LinAlgError):
                 gm = pm = ms = float("nan")
@@ -190,7 +194,9 @@ def evaluate_family(spec: DesignSpec, nominal: SampledPlant, F: np.ndarray, G: n
         cand = [(v, n) for v, n in vals if not math.isnan(v)]
         if not cand:
             continue
-        if base in _WORSE_LOW:
+        if base == "gain_margin_db":  # distance from 0 dB either way (a conditionally stable loop has gm < 1)
+            v, n = min(cand, key=lambda t: abs(t[0]))
+        elif base in _WORSE_LOW:
             v, n = min(cand)
         else:
             v, n = max(cand)

@@ -11,8 +11,8 @@ plant output units):
 * ``seek``: ``x_d`` from the shaped reference model of listings A.1/C.2
   (:func:`dvsc.simulate.reference_model`); the listing's 4th-order
   polynomial ``(s^2 + 2 zeta wn s + wn^2)(tau s + 1)^2`` is truncated for
-  plants with fewer states and extended by ``(tau s / k + 1)`` factors for
-  more;
+  plants with fewer states and extended by ``(k tau s + 1)``, k = 2, 3, ...
+  factors for more;
 * ``initial``: regulation (``x_d = 0``) from ``initial_state``, or from the
   equilibrium state with output ``initial_output``.
 
@@ -147,7 +147,7 @@ def scenario_den(n: int, s: ScenarioSpec) -> np.ndarray:
     if n == 1:
         return np.array([tau, 1.0])
     for k in range(n - 2):
-        den = np.convolve(den, [tau / k if k >= 2 else tau, 1.0])
+        den = np.convolve(den, [tau * k if k >= 2 else tau, 1.0])
     return den
 
 

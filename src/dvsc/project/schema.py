@@ -1171,8 +1171,8 @@ def _family(ck: _Checker, doc: dict, plant, scenarios) -> FamilySpec | None | _M
         if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
             ck.bad(f"{p}.scenarios", v, "a list of scenario names")
             ok = False
-        elif isinstance(scenarios, tuple):
-            known = [s.name for s in scenarios]
+        elif scenarios is not None:
+            known = list(scenarios)
             for x in v:
                 if x not in known:
                     near = difflib.get_close_matches(x, known, n=1, cutoff=0.5)
@@ -1230,8 +1230,8 @@ def _sweep(ck: _Checker, doc: dict, dvsc, hyper, scenarios) -> SweepSpec | None 
     sc = None
     if "scenario" in t:
         sc = ck.string(t, "scenario", p, what="a scenario name (for the settling time)")
-        if isinstance(sc, str) and isinstance(scenarios, tuple):
-            known = [s.name for s in scenarios]
+        if isinstance(sc, str) and scenarios is not None:
+            known = list(scenarios)
             if sc not in known:
                 near = difflib.get_close_matches(sc, known, n=1, cutoff=0.5)
                 hint = f" (did you mean '{near[0]}'?)" if near else ""
@@ -1317,8 +1317,11 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
                         "(placement makes alpha a closed-loop pole, eq. 2.37); include it, or give one pole fewer and it is added")
     observer = _observer(ck, doc, plant)
     scenarios = _scenarios(ck, doc, plant)
-    family = _family(ck, doc, plant, scenarios)
-    sweep = _sweep(ck, doc, dvsc, hyper, scenarios)
+    raw = doc.get("scenarios")
+    names = ([x.get("name") for x in raw if isinstance(x, dict) and isinstance(x.get("name"), str)]
+             if isinstance(raw, list) else [])
+    family = _family(ck, doc, plant, names)
+    sweep = _sweep(ck, doc, dvsc, hyper, names)
     freq = _frequency(ck, doc, plant)
     if ck.problems:
         raise DesignFileError(path, ck.problems)

@@ -187,6 +187,10 @@ def bode_plot(
         response, 1-D), ``label``, optional ``color``/``linestyle``.
     axes
         Two axes (magnitude, phase); made with :func:`new_figure` if None.
+    unwrap
+        Unwrap the phase and shift it by a multiple of 360 degrees so that it
+        starts in (-270, 90] degrees (MATLAB's convention: a double integrator
+        starts at -180).
     xunit
         Frequency axis unit; ``"Hz"`` divides omega by 2 pi.
     """
@@ -201,6 +205,10 @@ def bode_plot(
         ph = np.angle(h)
         if unwrap:
             ph = np.unwrap(ph)
+            # MATLAB-like branch: start the curve in (-270, 90] degrees, so that
+            # e.g. a double integrator starts at -180, not +180.
+            k = np.ceil((np.degrees(ph[0]) - 90.0) / 360.0)
+            ph = ph - 2 * np.pi * k
         ax_mag.semilogx(omega, to_db(h), label=c.get("label"), linewidth=1.3, **st)
         ax_ph.semilogx(omega, np.degrees(ph), linewidth=1.3, **st)
     ax_mag.set_ylabel("Magnitude (dB)")

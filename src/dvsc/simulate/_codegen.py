@@ -36,8 +36,9 @@ import numpy as np
 
 __all__ = ["Structure", "get_kernel", "const_vector", "BLOCK"]
 
-BLOCK = 64  # trajectories per parallel work item (multiple of the SIMD width)
-_VERSION = "3"
+BLOCK = 64  # trajectories per block (the SIMD loop runs over them)
+FASTMATH = {"contract"}  # allow fused multiply-add (results then differ from numpy by ~1 ulp per operation)
+_VERSION = "6"
 _loaded: dict[str, object] = {}
 
 
@@ -226,20 +227,40 @@ def _names(S: Structure, lines: _Src, ind: int):
 
 
 def _source_batch(S: Structure) -> str:
+    """Blocks of BLOCK trajectories; all per-trajectory data is block-major (``[block, row, lane]``).
+
+    Inside a block every state row is ``Zb[i, 0:BLOCK]`` of one C-contiguous
+    array, and the innermost loop runs over the lanes from 0, so numba emits
+    no negative-index checks and LLVM vectorises the step across lanes.
+    """
     n, m, nc = S.n, S.m, S.nc
+    BL = BLOCK
+    ox, oxi, oxd, osum = 0, n, n + m, n + m + nc
     o = _Src()
     o(0, "import numpy as np")
-    o(0, "from numba import njit, prange")
+    o(0, "from numba import njit")
     o(0, "")
-    o(0, "@njit(cache=True, parallel=True, nogil=True, error_model='numpy')")
-    o(0, "def kernel(cst, PM, X, XI, XD, R, D, V, OY, OU, OSH, ODH, OX, OXI, SUM, STATUS, N, k0, flush):")
+    o(0, f"@njit(cache=True, nogil=True, error_model='numpy', fastmath={FASTMATH!r})")
+    o(0, "def kernel(b0, b1, cst, PM, Z, R, D, V, OY, OU, OSH, ODH, OX, STATUS, N, k0, flush):")
     P = _names(S, o, 1)
-    o(1, "T = X.shape[1]")
-    o(1, f"nb = (T + {BLOCK - 1}) // {BLOCK}")
     o(1, "INF = np.inf")
-    o(1, "for b in prange(nb):")
-    o(2, f"t0 = b * {BLOCK}")
-    o(2, f"t1 = min(T, t0 + {BLOCK})")
+    o(1, "for b in range(b0, b1):")
+    o(2, "Zb = Z[b]")
+    if S.per_plant:
+        o(2, "PMb = PM[b]")
+    if S.d_kind == 2:
+        o(2, "Db = D[b]")
+    if S.v_kind == 2:
+        o(2, "Vb = V[b]")
+    if S.r_kind == 2:
+        o(2, "Rb = R[b]")
+    if S.record >= 1:
+        o(2, "OYb = OY[b]")
+        o(2, "OUb = OU[b]")
+        o(2, "OSHb = OSH[b]")
+        o(2, "ODHb = ODH[b]")
+    if S.record >= 2:
+        o(2, "OXb = OX[b]")
     o(2, "for k in range(N):")
     o(3, "mon = 1.0 if k >= k0 else 0.0")
     if S.d_kind == 1:
@@ -248,62 +269,68 @@ def _source_batch(S: Structure) -> str:
         o(3, "vk = V[k, 0]")
     if S.r_kind == 1:
         o(3, "rk = R[k, 0]")
+    if S.r_kind == 0:
+        o(3, "rk = 0.0")
     o(3, "nbad = 0")
-    o(3, "for t in range(t0, t1):")
+    o(3, f"for t in range({BL}):")
     ind = 4
     for i in range(n):
-        o(ind, f"x{i} = X[{i}, t]")
+        o(ind, f"x{i} = Zb[{ox + i}, t]")
     for i in range(m):
-        o(ind, f"xi{i} = XI[{i}, t]")
+        o(ind, f"xi{i} = Zb[{oxi + i}, t]")
     if S.xd_mode:
         for i in range(nc):
-            o(ind, f"xd{i} = XD[{i}, t]")
+            o(ind, f"xd{i} = Zb[{oxd + i}, t]")
     if S.d_kind == 2:
-        o(ind, "dk = D[k, t]")
+        o(ind, "dk = Db[k, t]")
     if S.v_kind == 2:
-        o(ind, "vk = V[k, t]")
+        o(ind, "vk = Vb[k, t]")
     if S.r_kind == 2:
-        o(ind, "rk = R[k, t]")
-    if S.r_kind == 0:
-        o(ind, "rk = 0.0")
-    _body(S, o, ind, P, "t")
+        o(ind, "rk = Rb[k, t]")
+    body = _Src()
+    _body(S, body, ind, P, "t")
+    import re
+
+    o.lines += [re.sub(r"PM\[(\d+), t\]", lambda mm: f"PMb[{mm.group(1)}, t]", ln) for ln in body.lines]
     for i in range(n):
-        o(ind, f"X[{i}, t] = nx{i}")
+        o(ind, f"Zb[{ox + i}, t] = nx{i}")
     for i in range(m):
-        o(ind, f"XI[{i}, t] = nxi{i}")
+        o(ind, f"Zb[{oxi + i}, t] = nxi{i}")
     if S.xd_mode:
         for i in range(nc):
-            o(ind, f"XD[{i}, t] = nxd{i}")
-    # metrics (window k >= k0 via mon)
+            o(ind, f"Zb[{oxd + i}, t] = nxd{i}")
+    q = osum
     o(ind, "e = y - rk")
-    o(ind, "SUM[0, t] += mon * (e * e)")
+    o(ind, f"Zb[{q}, t] += mon * (e * e)")
     o(ind, "ae = mon * abs(e)")
-    o(ind, "SUM[1, t] = ae if ae > SUM[1, t] else SUM[1, t]")
-    o(ind, "SUM[2, t] += mon * (u * u)")
+    o(ind, f"s1 = Zb[{q + 1}, t]")
+    o(ind, f"Zb[{q + 1}, t] = ae if ae > s1 else s1")
+    o(ind, f"Zb[{q + 2}, t] += mon * (u * u)")
     o(ind, "au = mon * abs(u)")
-    o(ind, "SUM[3, t] = au if au > SUM[3, t] else SUM[3, t]")
+    o(ind, f"s3 = Zb[{q + 3}, t]")
+    o(ind, f"Zb[{q + 3}, t] = au if au > s3 else s3")
     o(ind, "ash = abs(sh)")
     o(ind, "outf = 1.0 if ash > PHI else 0.0")
-    o(ind, "SUM[4, t] += mon * outf")
-    o(ind, "pv = SUM[6, t]")
-    o(ind, "SUM[5, t] += mon * (1.0 if (pv >= 0.0 and not (ash < pv)) else 0.0)")
-    o(ind, "SUM[6, t] = ash if ash > PHI else -1.0")
+    o(ind, f"Zb[{q + 4}, t] += mon * outf")
+    o(ind, f"pv = Zb[{q + 6}, t]")
+    o(ind, f"Zb[{q + 5}, t] += mon * (1.0 if (pv >= 0.0 and not (ash < pv)) else 0.0)")
+    o(ind, f"Zb[{q + 6}, t] = ash if ash > PHI else -1.0")
     if S.record >= 1:
-        o(ind, "OY[k, t] = y")
-        o(ind, "OU[k, t] = u")
-        o(ind, "OSH[k, t] = sh")
-        o(ind, "ODH[k, t] = dh")
+        o(ind, "OYb[k, t] = y")
+        o(ind, "OUb[k, t] = u")
+        o(ind, "OSHb[k, t] = sh")
+        o(ind, "ODHb[k, t] = dh")
     if S.record >= 2:
         for i in range(n):
-            o(ind, f"OX[k + 1, {i}, t] = nx{i}")
+            o(ind, f"OXb[k + 1, {ox + i}, t] = nx{i}")
         for i in range(m):
-            o(ind, f"OXI[k + 1, {i}, t] = nxi{i}")
+            o(ind, f"OXb[k + 1, {oxi + i}, t] = nxi{i}")
     o(ind, "nbad += 0 if acc < INF else 1")
     o(3, "if nbad > 0:")
-    o(4, "for t in range(t0, t1):")
-    o(5, "a = " + " + ".join([f"abs(X[{i}, t])" for i in range(n)] + [f"abs(XI[{i}, t])" for i in range(m)]))
+    o(4, f"for t in range({BL}):")
+    o(5, "a = " + " + ".join([f"abs(Zb[{ox + i}, t])" for i in range(n)] + [f"abs(Zb[{oxi + i}, t])" for i in range(m)]))
     o(5, "if not (a < INF):")
-    o(6, "STATUS[t] = k + 1")
+    o(6, "STATUS[b, t] = k + 1")
     o(4, "break")
     o(1, "return 0")
     return "\n".join(o.lines) + "\n"
@@ -315,7 +342,7 @@ def _source_single(S: Structure) -> str:
     o(0, "import numpy as np")
     o(0, "from numba import njit")
     o(0, "")
-    o(0, "@njit(cache=True, nogil=True, error_model='numpy')")
+    o(0, f"@njit(cache=True, nogil=True, error_model='numpy', fastmath={FASTMATH!r})")
     o(0, "def kernel(cst, X0, XI0, XD0, R, XDIN, D, V, OY, OYM, OU, OUC, ODH, OSH, OS, OX, OXI, OXD, XF, N, flush):")
     P = _names(S, o, 1)
     o(1, "INF = np.inf")

@@ -140,6 +140,25 @@ def _kid(seed: Any, which: int):
     return ss.spawn(2)[which]
 
 
+def _run_blocks(kern, nb: int, args: tuple, threads: int | None) -> None:
+    """Split the ``nb`` blocks of BLOCK trajectories over threads (the kernel is nogil)."""
+    if threads is None:
+        import numba
+
+        threads = int(numba.config.NUMBA_NUM_THREADS)
+    threads = max(1, min(int(threads), nb))
+    if threads == 1:
+        kern(0, nb, *args)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    # interleaved chunks so that a slow (diverging, early-stopping) region does not idle a thread
+    chunk = max(1, min(64, nb // (4 * threads) or 1))
+    bounds = [(b, min(nb, b + chunk)) for b in range(0, nb, chunk)]
+    with ThreadPoolExecutor(max_workers=threads) as ex:
+        list(ex.map(lambda ab: kern(ab[0], ab[1], *args), bounds))
+
+
 def simulate_batch(
     plant: Any,
     observer: Observer,
@@ -162,6 +181,7 @@ def simulate_batch(
     metric_start: float = 0.0,
     tpi: float | None = None,
     flush: float = DEFAULT_FLUSH,
+    threads: int | None = None,
 ) -> BatchResult:
     """Run many OBDVSC trajectories in one compiled, parallel call.
 
@@ -180,6 +200,10 @@ def simulate_batch(
     metrics only; ``"outputs"`` adds y, u, S_hat, d_hat (n_traj, n_steps);
     ``"states"`` adds x and xi (n_traj, n_steps + 1, n). ``loop="error"``
     feeds the observer ``y - r`` with ``x_d = 0`` (Figures 4.3 / 5.6).
+
+    ``threads``: worker threads (default: numba's thread count, i.e. the
+    cores); the compiled kernel releases the GIL, and blocks of
+    :data:`dvsc.simulate._codegen.BLOCK` trajectories are shared out between the threads.
 
     Raises
     ------
@@ -238,7 +262,7 @@ def simulate_batch(
     xd0a = _per_traj(xd0, T, L.nc, "xd0") if xd0 is not None else np.zeros((1, L.nc))
 
     rec = {"none": 0, "outputs": 1, "states": 2}[record]
-    from ._codegen import Structure, const_vector, get_kernel
+    from ._codegen import BLOCK, Structure, const_vector, get_kernel
 
     per_plant = Ap.shape[0] > 1
     cst, masks = const_vector(L, Aref, Bref, per_plant=per_plant)
@@ -247,30 +271,46 @@ def simulate_batch(
     S = Structure(n=L.n, m=L.m, nc=L.nc, per_plant=per_plant, xd_mode=xd_mode, d_kind=kind(d), v_kind=kind(v),
                   r_kind=r_kind, sgn=bool(L.sgn), record=rec, single=False, nz=masks)
     kern = get_kernel(S)
-    if per_plant:
-        PM = np.ascontiguousarray(np.concatenate([Ap.reshape(T, -1), Bp, Cp], axis=1).T)
-    else:
-        PM = np.zeros((1, 1))
-    X = np.ascontiguousarray(x0a.T)
-    XI = np.ascontiguousarray(xi0a.T)
-    XD = np.ascontiguousarray(np.broadcast_to(xd0a, (T, L.nc)).T) if xd_mode else np.zeros((L.nc, 1))
-    shp = (N, T) if rec >= 1 else (1, 1)
+    BL = BLOCK
+    nb = (T + BL - 1) // BL
+    pad = np.minimum(np.arange(nb * BL), T - 1)  # padded lanes repeat the last trajectory
+
+    def blocks_rows(a):  # (T, rows) -> (nb, rows, BL)
+        return np.ascontiguousarray(a[pad].reshape(nb, BL, -1).transpose(0, 2, 1))
+
+    def blocks_time(a):  # (N, T) -> (nb, N, BL)
+        return np.ascontiguousarray(a[:, pad].reshape(a.shape[0], nb, BL).transpose(1, 0, 2))
+
+    nzr = L.n + L.m + L.nc + 7
+    Zt = np.zeros((T, nzr))
+    Zt[:, :L.n] = x0a
+    Zt[:, L.n:L.n + L.m] = xi0a
+    if xd_mode:
+        Zt[:, L.n + L.m:L.n + L.m + L.nc] = np.broadcast_to(xd0a, (T, L.nc))
+    Zt[:, -1] = -1.0
+    Z = blocks_rows(Zt)
+    PM = blocks_rows(np.concatenate([Ap.reshape(T, -1), Bp, Cp], axis=1)) if per_plant else np.zeros((1, 1, 1))
+    dummy = np.zeros((1, 1))
+    D = blocks_time(d) if kind(d) == 2 else (np.ascontiguousarray(d) if kind(d) == 1 else dummy)
+    V = blocks_time(v) if kind(v) == 2 else (np.ascontiguousarray(v) if kind(v) == 1 else dummy)
+    Rm = blocks_time(r) if r_kind == 2 else (np.ascontiguousarray(r) if r_kind == 1 else dummy)
+    shp = (nb, N, BL) if rec >= 1 else (1, 1, 1)
     o_y, o_u, o_sh, o_dh = (np.empty(shp) for _ in range(4))
     if rec >= 2:
-        o_x = np.empty((N + 1, L.n, T))
-        o_xi = np.empty((N + 1, L.m, T))
-        o_x[0], o_xi[0] = X, XI
+        o_x = np.empty((nb, N + 1, L.n + L.m, BL))
+        o_x[:, 0] = Z[:, :L.n + L.m]
     else:
-        o_x, o_xi = np.empty((1, 1, 1)), np.empty((1, 1, 1))
-    summ = np.zeros((7, T))
-    summ[6] = -1.0
-    status = np.full(T, -1, np.int64)
-    rr = r if r_kind else np.zeros((1, 1))
-    kern(cst, PM, X, XI, XD, np.ascontiguousarray(rr), np.ascontiguousarray(d) if d.shape[1] else np.zeros((1, 1)),
-         np.ascontiguousarray(v) if v.shape[1] else np.zeros((1, 1)), o_y, o_u, o_sh, o_dh, o_x, o_xi, summ,
-         status, N, k0, flush)
-    xf, xif = X.T, XI.T
-    summ = summ.T
+        o_x = np.empty((1, 1, 1, 1))
+    status_b = np.full((nb, BL), -1, np.int64)
+    args = (cst, PM, Z, Rm, D, V, o_y, o_u, o_sh, o_dh, o_x, status_b, N, k0, flush)
+    _run_blocks(kern, nb, args, threads)
+    Zt = Z.transpose(0, 2, 1).reshape(nb * BL, nzr)[:T]
+    xf, xif = Zt[:, :L.n].copy(), Zt[:, L.n:L.n + L.m].copy()
+    summ = Zt[:, L.n + L.m + L.nc:]
+    status = status_b.reshape(-1)[:T]
+
+    def unblock(a):  # (nb, N, BL) -> (T, N)
+        return a.transpose(0, 2, 1).reshape(nb * BL, a.shape[1])[:T]
     badt = np.flatnonzero(status >= 0)
     if badt.size:
         t = int(badt[0])
@@ -288,10 +328,11 @@ def simulate_batch(
     }
     kw: dict = {}
     if rec >= 1:
-        kw.update(y=o_y.T, u=o_u.T, s_hat=o_sh.T, d_hat=o_dh.T,
+        kw.update(y=unblock(o_y), u=unblock(o_u), s_hat=unblock(o_sh), d_hat=unblock(o_dh),
                   d=(np.broadcast_to(d, (N, T)).T if d.shape[1] else None), r=np.broadcast_to(r, (N, T)).T)
     if rec >= 2:
-        kw.update(x=o_x.transpose(2, 0, 1), xi=o_xi.transpose(2, 0, 1))
+        ox = o_x.transpose(0, 3, 1, 2).reshape(nb * BL, N + 1, L.n + L.m)[:T]
+        kw.update(x=ox[:, :, :L.n], xi=ox[:, :, L.n:])
     return BatchResult(ts=ts, phi=L.phi, n_x=L.n_x, x_final=xf, xi_final=xif, summary=summary, tpi=tpi,
                        info={"n_steps": N, "metric_start_step": k0, "loop": loop, "seeding": mode,
                              "flush": flush}, **kw)

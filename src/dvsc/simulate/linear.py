@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_matrix, as_positive, as_statespace_arrays, as_vector, check_AB, check_AC
+from .._validate import as_positive, as_statespace_arrays, as_vector, check_AB, check_AC
 from ..errors import DimensionError, InputError, SimulationError
 
 __all__ = ["StepMetrics", "StepResponse", "servo_closed_loop", "step_response", "step_metrics", "design_step_response"]
