@@ -72,7 +72,7 @@ def best_time(fn, repeat):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--seed", type=int, default=2000)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)

@@ -92,11 +92,14 @@ def test_simulate(runs, ex):
     spec_names = re.findall(r'^name = "([^"]+)"', (EXAMPLES / ex).read_text(), flags=re.M)
     names = [s["name"] for s in doc["scenarios"]]
     assert names == [n for n in spec_names if n in names] and len(names) == len(figs)
+    text = (EXAMPLES / ex).read_text()
     for s in doc["scenarios"]:
         m = s["metrics"]
         assert m["returned_to_boundary_layer"] is True, s["name"]
-        assert m["final_error"] < 0.05 * max(m["peak_error"], 1e-30), s["name"]
-        assert m["settling_time"] is not None and m["settling_time"] > 0
+        block = text.split(f'name = "{s["name"]}"')[1].split("[[scenarios]]")[0]
+        if "disturbances" not in block and "sensor_noise" not in block:  # undisturbed runs settle
+            assert m["final_error"] < 0.02 * m["peak_error"], s["name"]
+            assert 0 < m["settling_time"] < 0.9 * float(re.search(r"duration = ([0-9.e-]+)", block).group(1))
 
 
 def test_chapter5_scenarios_match_section_5_4(runs):

@@ -150,9 +150,25 @@ class _Result:
 
 
 def _scaling(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    from ..lti import state_scaling
+    """Exact power-of-two state scaling ``x = T x_s`` balancing ``[[A, B], [0, 0]]``.
 
-    return np.asarray(state_scaling(A, B), dtype=float)
+    The same construction as :func:`dvsc.lti.state_scaling` (LAPACK ``gebal``
+    without permutation, centred at 1), called directly because it runs in
+    every design; any exact scaling would do, since the designs here do not
+    depend on the state coordinates (module docstring).
+    """
+    from scipy.linalg.lapack import dgebal
+
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = B[:, 0]
+    _, _, _, d, info = dgebal(M, permute=0, scale=1)
+    T = np.asarray(d[:n], dtype=float)
+    if info != 0 or not np.all(np.isfinite(T)) or np.any(T <= 0):  # pragma: no cover - LAPACK failure
+        return np.ones(n)
+    T = np.exp2(np.round(np.log2(T)))
+    return T / np.exp2(np.round(np.mean(np.log2(T))))
 
 
 def _single_input(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -347,27 +363,31 @@ def tang_constraint(A: Any, B: Any, alpha: float, *, tol: float = 1e-10) -> Tang
     ------
     InputError
         ``alpha`` out of range, or ``alpha`` or ``1/alpha`` (numerically) an
-        eigenvalue of ``A`` (``sigma_min(A_s - z I) <= tol * max(||A_s||, |z|)``
+        eigenvalue of ``A`` (``|z - lambda_i(A_s)| <= tol * max(||A_s||_1, |z|)``
         in scaled coordinates), where ``Phi`` is not defined.
     """
     A, B = _single_input(A, B)
-    alpha = _check_alpha(alpha)
+    return _tang(A, B, _check_alpha(alpha), tol)
+
+
+def _tang(A: np.ndarray, B: np.ndarray, alpha: float, tol: float = 1e-10) -> TangConstraint:
     n = A.shape[0]
     T = _scaling(A, B)
     A_s = A * (1.0 / T)[:, None] * T[None, :]
     b_s = B[:, 0] / T
-    nA = np.linalg.norm(A_s, 2)
+    nA = float(np.max(np.sum(np.abs(A_s), axis=0)))
+    ev = np.linalg.eigvals(A_s)
+    I = np.eye(n)
     out = []
     for z, name in ((alpha, "alpha"), (1.0 / alpha, "1/alpha")):
-        M = z * np.eye(n) - A_s
-        smin = np.linalg.svd(M, compute_uv=False)[-1]
-        if smin <= tol * max(nA, abs(z)):
+        gap = float(np.min(np.abs(ev - z)))
+        if gap <= tol * max(nA, abs(z)):
             raise InputError(
-                f"{name} = {z:.12g} is an eigenvalue of A (sigma_min(zI - A)/||A|| = "
-                f"{smin / max(nA, abs(z)):.2e}); Phi(z) = (zI - A)^-1 B is not defined there, so the "
+                f"{name} = {z:.12g} is an eigenvalue of A (|z - lambda(A)| / ||A|| = "
+                f"{gap / max(nA, abs(z)):.2e}); Phi(z) = (zI - A)^-1 B is not defined there, so the "
                 f"preset-eigenvalue LQR design does not apply: choose another alpha"
             )
-        out.append(np.linalg.solve(M, b_s))
+        out.append(np.linalg.solve(z * I - A_s, b_s))
     vs, ws = out
     v, w = vs * T, ws * T
     W = 0.5 * (np.outer(v, w) + np.outer(w, v))
@@ -447,7 +467,10 @@ def nearest_psd_on_hyperplane(
         ``c > 0`` and ``W <= 0`` (to ``n eps ||W||``).
     """
     Xd, W = _sym_pair(Xd, W)
-    c = as_scalar(c, "c")
+    return _nearest_psd(Xd, W, as_scalar(c, "c"), maxiter)
+
+
+def _nearest_psd(Xd: np.ndarray, W: np.ndarray, c: float, maxiter: int = 200) -> HyperplaneProjection:
     n = Xd.shape[0]
     wn = float(np.linalg.norm(W))
     Wh = W / wn
@@ -470,30 +493,24 @@ def nearest_psd_on_hyperplane(
         )
     Xh = Xd / s
     ch = c / (wn * s)
+    k16 = 16 * n * _EPS
 
     def evaluate(lam: float):
         d, V = np.linalg.eigh(Xh - lam * Wh)
-        # rounding level of the eigenvalues; used for the stopping test and derivative ties only
-        # (the sign test stays exact: on graded matrices eigh resolves tiny eigenvalues accurately)
-        noise = n * _EPS * max(abs(d[0]), abs(d[-1]))
-        pos = d > 0
-        Vp = V[:, pos]
-        dp = d[pos]
         Wt = V.T @ Wh @ V
-        # <Wh, X> = sum_i dp_i (v_i' Wh v_i)
-        r = float(np.sum(dp * np.diag(Wt)[pos])) - ch
-        # derivative: -sum_ij Gamma_ij Wt_ij^2 (Loewner divided differences of max(., 0))
+        pos = d > 0  # exact sign test: on graded matrices eigh resolves tiny eigenvalues accurately
         dpos = np.where(pos, d, 0.0)
-        num = dpos[:, None] - dpos[None, :]
+        r = float(dpos @ np.diagonal(Wt)) - ch  # <Wh, X(lam)>, X = sum_i max(d_i, 0) v_i v_i'
+        # r'(lam) = -sum_ij Gamma_ij Wt_ij^2 with the Loewner divided differences of max(., 0);
+        # eigenvalue ties at rounding level use the one-sided values
         den = d[:, None] - d[None, :]
-        tie = np.abs(den) <= noise
-        with np.errstate(divide="ignore", invalid="ignore"):
-            Gm = np.where(tie, 0.0, num / np.where(tie, 1.0, den))
-        Gm = np.where(tie, 0.5 * (pos[:, None].astype(float) + pos[None, :].astype(float)), Gm)
+        tie = np.abs(den) <= n * _EPS * max(abs(d[0]), abs(d[-1]))
+        posf = pos.astype(float)
+        Gm = np.where(tie, 0.5 * (posf[:, None] + posf[None, :]), (dpos[:, None] - dpos[None, :]) / np.where(tie, 1.0, den))
         dr = -float(np.sum(Gm * Wt * Wt))
         # rounding level of r: eigenvector and eigenvalue errors ~ n eps ||X(lam)|| ||Wh||
-        tol = 16 * n * _EPS * (float(np.sum(np.abs(d))) + abs(ch))
-        return r, dr, Vp, dp, tol
+        tol = k16 * (float(np.sum(np.abs(d))) + abs(ch))
+        return r, dr, V, d, pos, tol
 
     lo, hi = -np.inf, np.inf
     lam = float(np.sum(Wh * Xh)) - ch  # least-squares multiplier: the answer when it is PSD
@@ -501,9 +518,9 @@ def nearest_psd_on_hyperplane(
     step = 0.0
     it = 0
     for it in range(1, maxiter + 1):
-        r, dr, Vp, dp, tol = evaluate(lam)
+        r, dr, V, d, pos, tol = evaluate(lam)
         if best is None or abs(r) < abs(best[0]):
-            best = (r, lam, Vp, dp)
+            best = (r, lam, V, d, pos)
         if abs(r) <= tol:
             break
         if r > 0:
@@ -513,7 +530,7 @@ def nearest_psd_on_hyperplane(
         if np.isfinite(lo) and np.isfinite(hi) and hi - lo <= 4 * _EPS * max(abs(lo), abs(hi)):
             break
         cand = lam - r / dr if dr < 0 else np.nan
-        if np.isfinite(cand) and lo < cand < hi:
+        if lo < cand < hi:
             new = cand
         elif np.isfinite(lo) and np.isfinite(hi):
             new = 0.5 * (lo + hi)
@@ -527,7 +544,8 @@ def nearest_psd_on_hyperplane(
                     "approached asymptotically); the problem is numerically infeasible"
                 )
         lam = new
-    r, lam, Vp, dp = best
+    r, lam, V, d, pos = best
+    Vp, dp = V[:, pos], d[pos]
     Y = Vp * np.sqrt(dp)
     X = Y @ Y.T
     X = 0.5 * (X + X.T)
@@ -632,7 +650,7 @@ def weight_problem(
         raise InputError("Qd must be symmetric")
     Qd = 0.5 * (Qd + Qd.T)
     R = as_positive(R, "R")
-    con = tang_constraint(A, B, alpha)
+    con = _tang(A, B, _check_alpha(alpha))
     T = con.T
     A_s = A * (1.0 / T)[:, None] * T[None, :]
     b_s = B[:, 0] / T
@@ -685,13 +703,15 @@ def nearest_weight(
         vt, wt = Linv_t @ vz, Linv_t @ wz
         for _ in range(2):
             delta = R + ws_ @ (Q_s @ vs)
+            if abs(delta) <= 4 * _EPS * (R + np.abs(ws_) @ np.abs(Q_s) @ np.abs(vs)):
+                break
             dD = 0.5 * ((ws_ @ vt) * (wt @ vs) + (ws_ @ wt) * (vt @ vs))
             if dD == 0 or not np.isfinite(dD):
                 break
             mu = -delta / dD
             Q_s = Q_s + mu * 0.5 * (np.outer(vt, wt) + np.outer(wt, vt))
     else:
-        sol = nearest_psd_on_hyperplane(Xd, Wz, -R)
+        sol = _nearest_psd(Xd, Wz, -R)
         Zb = np.linalg.solve(L_s.T, sol.basis)  # x_s-coordinates image of the active eigenspace
         E = np.diag(sol.eigenvalues)
         M = sol.basis.T @ Wz @ sol.basis
@@ -700,6 +720,8 @@ def nearest_weight(
         a, b = Zb.T @ vs, Zb.T @ ws_
         for _ in range(2):
             delta = R + b @ E @ a
+            if abs(delta) <= 4 * _EPS * (R + np.abs(b) @ np.abs(E) @ np.abs(a)):
+                break
             dD = b @ M @ a
             if dD == 0 or not np.isfinite(dD) or E.size == 0:
                 break
