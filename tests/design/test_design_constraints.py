@@ -1,7 +1,5 @@
 """DVSC parameter constraints, eqs. (2.42)-(2.47), Remark 5.1, eq. (5.11)."""
 
-import itertools
-
 import numpy as np
 import pytest
 

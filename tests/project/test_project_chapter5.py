@@ -20,9 +20,10 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "chapter5.toml"
 
 @pytest.fixture(scope="module")
 def both():
+    from dvsc.reproduce.chapter_5 import DESIGN_ARGS  # what `dvsc reproduce chapter-5` passes
     from dvsc.studies.chapter_5 import run_chapter_5_design
 
-    return design_file(EXAMPLE, family=False), run_chapter_5_design()
+    return design_file(EXAMPLE, family=False), run_chapter_5_design(**DESIGN_ARGS)
 
 
 def test_plant_and_target_identical(both):
@@ -42,7 +43,7 @@ def test_plant_and_target_identical(both):
 def test_hyperplanes_identical(both):
     run, study = both
     assert tuple(a.rho for a in run.analyses) == study.rhos == (1e14, 1e16, 1e17)
-    assert np.array_equal(run.omega if hasattr(run, "omega") else run.check.omega, study.omega)
+    assert np.array_equal(run.check.omega, study.omega)
     for a, d, rec in zip(run.analyses, study.qltr.designs, study.recovery):
         assert np.array_equal(a.F, np.atleast_2d(d.F))
         assert np.array_equal(a.G.ravel(), np.ravel(d.G))

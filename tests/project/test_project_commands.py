@@ -145,3 +145,14 @@ def test_outputs_are_atomic(cli_app, tmp_path):
     assert r.exit_code == 2 and "epsilon" in r.output
     assert (out / "keep.txt").read_text() == "previous result"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_registered_on_the_dvsc_command():
+    """The lead registers these commands on ``dvsc`` (src/dvsc/commands/__init__.py)."""
+    from dvsc.cli import app
+
+    r = CliRunner().invoke(app, ["check", str(EXAMPLES / "double_integrator.toml")])
+    assert r.exit_code == 0, r.output
+    assert "double_integrator.toml: OK (double-integrator)" in r.output
+    r = CliRunner().invoke(app, ["sweep", "--help"])
+    assert r.exit_code == 0 and "alpha x rho" in r.output

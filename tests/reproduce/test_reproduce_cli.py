@@ -60,3 +60,27 @@ def test_quiet_prints_nothing_and_progress_is_shown_otherwise(tmp_path):
     res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(tmp_path / "v")])
     assert res.exit_code == 0, res.output
     assert "section-2.1: 3 figures" in res.output and "index.html" in res.output
+
+
+def test_failure_while_writing_figures_leaves_previous_result_intact(tmp_path, monkeypatch):
+    out = tmp_path / "o"
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(out), "-q"])
+    assert res.exit_code == 0, res.output
+    before = {p.name: p.read_bytes() for p in (out / "section-2.1").iterdir()}
+
+    import dvsc.report.plots as plots
+
+    real = plots.save_figure
+    calls = []
+
+    def flaky(fig, path, **kw):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError("disk full")
+        return real(fig, path, **kw)
+
+    monkeypatch.setattr(plots, "save_figure", flaky)
+    res = CliRunner().invoke(_app(), ["reproduce", "section-2.1", "--out", str(out), "-q"])
+    assert res.exit_code == 1 and "disk full" in res.output
+    assert {p.name: p.read_bytes() for p in (out / "section-2.1").iterdir()} == before
+    assert sorted(p.name for p in out.iterdir()) == ["index.html", "section-2.1"]  # no partial dirs

@@ -29,7 +29,7 @@ QuietOpt = typer.Option(False, "--quiet", "-q", help="Print only errors.")
 
 
 def _run(fn: Callable, quiet: bool):
-    from ..errors import DesignFileError, DvscError
+    from ..errors import DesignFileError
 
     say = None if quiet else (lambda s: typer.echo(f"... {s}", err=True))
     try:
@@ -39,7 +39,7 @@ def _run(fn: Callable, quiet: bool):
         for p in exc.problems:
             typer.echo(f"  {p}", err=True)
         raise typer.Exit(2)
-    except (DvscError, OSError, ValueError, ArithmeticError) as exc:
+    except Exception as exc:  # one-line reason, non-zero exit (no traceback for users)
         head = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
         typer.echo(f"error: {type(exc).__name__}: {head}", err=True)
         raise typer.Exit(1)

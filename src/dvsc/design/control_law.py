@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._validate import as_matrix, as_positive, as_scalar, as_vector, check_AB
+from .._validate import as_positive, as_scalar, as_vector, check_AB
 from ..errors import DimensionError, InputError
 
 __all__ = [

@@ -79,6 +79,17 @@ eigenvalue projection (Loewner divided differences). Feasibility: some
 ``Phi(1/alpha)`` is a positive multiple of ``Phi(alpha)`` is the problem
 infeasible; the inertia of ``W``, hence feasibility, is coordinate free);
 then Slater's condition holds and the dual root exists.
+
+After the root is found, one exact step along the constraint normal inside
+the active face of the PSD cone (``least_squares``: along ``W``) restores
+``R + w'Qv = 0`` to rounding *in the plant's scaled coordinates*, where it
+is evaluated accurately (the metric coordinates have condition number
+``cond(Ctrb)``, about 1e4 on the thesis plant).
+
+Engines: ``engine="numpy"`` (default) and ``engine="numba"`` run the same
+algorithm; the compiled one (one fused kernel, compiled on first use and
+cached on disk) is ~5x faster and is what ``benchmarks/bench_hyperplane.py``
+times against cvxpy.
 """
 
 from __future__ import annotations
@@ -114,6 +125,7 @@ __all__ = [
 
 Method = Literal["least_squares", "constrained"]
 Metric = Literal["reachability", "given"]
+Engine = Literal["numpy", "numba"]
 _EPS = np.finfo(float).eps
 
 
@@ -169,6 +181,21 @@ def _scaling(A: np.ndarray, B: np.ndarray) -> np.ndarray:
         return np.ones(n)
     T = np.exp2(np.round(np.log2(T)))
     return T / np.exp2(np.round(np.mean(np.log2(T))))
+
+
+def _fast_inputs(A: Any, B: Any, Qd: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, Qd)`` as C-contiguous float arrays; the full checks only when the cheap ones fail."""
+    if (
+        type(A) is np.ndarray and type(B) is np.ndarray and type(Qd) is np.ndarray
+        and A.dtype == np.float64 and B.dtype == np.float64 and Qd.dtype == np.float64
+        and A.ndim == 2 and B.ndim == 2 and A.shape[0] == A.shape[1] == B.shape[0] == Qd.shape[0]
+        and B.shape[1] == 1 and Qd.shape == A.shape
+    ):
+        return np.ascontiguousarray(A), B, np.ascontiguousarray(Qd)  # finiteness, symmetry: in the kernel
+    A, B = _single_input(A, B)
+    n = A.shape[0]
+    Qd = as_matrix(Qd, "Qd", shape=(n, n))
+    return np.ascontiguousarray(A), B, np.ascontiguousarray(Qd)
 
 
 def _single_input(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -562,6 +589,290 @@ def _nearest_psd(Xd: np.ndarray, W: np.ndarray, c: float, maxiter: int = 200) ->
 
 
 # --------------------------------------------------------------------------
+# Compiled kernel (numba): the whole nearest-weight step in one call
+# --------------------------------------------------------------------------
+# Same algorithm as the numpy reference above (:func:`_nearest_psd`), fused so
+# that a design costs a few LAPACK calls instead of ~100 numpy dispatches. The
+# numpy path stays as the reference (tests compare the two).
+
+_KERNELS: dict[str, Any] = {}
+_nb_newton: Any = None
+_nb_weight: Any = None
+_nb_balance: Any = None
+
+
+def _kernels() -> dict[str, Any]:
+    """The compiled kernels (numba, cached on disk); ``{}`` without numba or with ``DVSC_DESIGN_JIT=0``
+    (``engine="numba"`` then falls back to the numpy implementation)."""
+    global _nb_newton, _nb_weight, _nb_balance
+    if _KERNELS:
+        return _KERNELS
+    import os
+
+    if os.environ.get("DVSC_DESIGN_JIT", "1") == "0":
+        return _KERNELS
+    try:
+        from numba import njit
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return _KERNELS
+    # bind the jitted callees to the module globals the callers use before compiling the callers
+    _nb_newton = njit(cache=True)(_py_newton)
+    _nb_balance = njit(cache=True)(_py_balance)
+    _nb_weight = njit(cache=True)(_py_weight)
+    _KERNELS.update(newton=_nb_newton, balance=_nb_balance, weight=_nb_weight, full=njit(cache=True)(_py_full))
+    return _KERNELS
+
+
+def _py_newton(Xh, Wh, ch, maxiter):
+    n = Xh.shape[0]
+    k16 = 16.0 * n * _EPS
+    lam = np.sum(Wh * Xh) - ch
+    lo = -np.inf
+    hi = np.inf
+    step = 0.0
+    best_r = np.inf
+    best_lam = lam
+    best_d = np.zeros(n)
+    best_V = np.zeros((n, n))
+    it = 0
+    code = 0
+    for it in range(1, maxiter + 1):
+        d, V = np.linalg.eigh(Xh - lam * Wh)
+        Wt = V.T @ Wh @ V
+        r = -ch
+        for i in range(n):
+            if d[i] > 0:
+                r += d[i] * Wt[i, i]
+        noise = n * _EPS * max(abs(d[0]), abs(d[n - 1]))
+        dr = 0.0
+        for i in range(n):
+            pi = d[i] > 0
+            for j in range(n):
+                pj = d[j] > 0
+                den = d[i] - d[j]
+                if abs(den) <= noise:
+                    g = 0.5 * ((1.0 if pi else 0.0) + (1.0 if pj else 0.0))
+                else:
+                    g = ((d[i] if pi else 0.0) - (d[j] if pj else 0.0)) / den
+                dr -= g * Wt[i, j] * Wt[i, j]
+        tol = k16 * (np.sum(np.abs(d)) + abs(ch))
+        if abs(r) < abs(best_r):
+            best_r = r
+            best_lam = lam
+            best_d = d.copy()
+            best_V = V.copy()
+        if abs(r) <= tol:
+            break
+        if r > 0:
+            lo = lam
+        else:
+            hi = lam
+        if np.isfinite(lo) and np.isfinite(hi) and hi - lo <= 4 * _EPS * max(abs(lo), abs(hi)):
+            break
+        cand = lam - r / dr if dr < 0 else np.nan
+        if lo < cand < hi:
+            lam = cand
+        elif np.isfinite(lo) and np.isfinite(hi):
+            lam = 0.5 * (lo + hi)
+        else:
+            step = max(abs(r), 2 * step)
+            lam = lam + (step if r > 0 else -step)
+            if not np.isfinite(lam) or abs(lam) > 1e30:
+                code = 5
+                break
+    return best_lam, best_d, best_V, it, code
+
+def _py_weight(A_s, b_s, Qd_s, T, alpha, R, reach, psd, maxiter):
+    # returns Q_s, vs, ws, L_s, multiplier, iterations, dist, nxd, cond, code
+    n = A_s.shape[0]
+    I = np.eye(n)
+    Q_s = np.zeros((n, n))
+    L_s = np.zeros((n, n))
+    vs = np.zeros(n)
+    ws = np.zeros(n)
+    nA = 0.0
+    for j in range(n):
+        nA = max(nA, np.sum(np.abs(A_s[:, j])))
+    ev = np.linalg.eigvals(A_s.astype(np.complex128))
+    for k in range(2):
+        z = alpha if k == 0 else 1.0 / alpha
+        if np.min(np.abs(ev - z)) <= 1e-10 * max(nA, abs(z)):
+            return Q_s, vs, ws, L_s, 0.0, 0, 0.0, 0.0, 0.0, 1 + k
+    vs = np.linalg.solve(alpha * I - A_s, b_s)
+    ws = np.linalg.solve(I / alpha - A_s, b_s)
+    cond = 0.0
+    if reach:
+        beta = 2.0 ** np.round(-np.log2(np.sqrt(np.sum(b_s * b_s))))
+        L_s[:, 0] = b_s * beta
+        for k in range(1, n):
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += A_s[i, j] * L_s[j, k - 1]
+                L_s[i, k] = acc
+        sv = np.linalg.svd(L_s)[1]
+        cond = sv[0] / sv[n - 1] if sv[n - 1] > 0 else np.inf
+        if not cond < 1e12:
+            return Q_s, vs, ws, L_s, 0.0, 0, 0.0, 0.0, cond, 3
+    else:
+        for i in range(n):
+            L_s[i, i] = 1.0 / T[i]
+        cond = np.max(T) / np.min(T)
+    Xd = L_s.T @ Qd_s @ L_s
+    Xd = 0.5 * (Xd + Xd.T)
+    vz = np.linalg.solve(L_s, vs)
+    wz = np.linalg.solve(L_s, ws)
+    Wz = 0.5 * (np.outer(vz, wz) + np.outer(wz, vz))
+    Lit = np.linalg.inv(L_s).T
+    c = -R
+    if not psd:
+        wwn = np.sum(Wz * Wz)
+        lamq = (np.sum(Wz * Xd) - c) / wwn
+        Xs = Xd - lamq * Wz
+        Q_s = Lit @ Xs @ Lit.T
+        Q_s = 0.5 * (Q_s + Q_s.T)
+        vt = Lit @ vz
+        wt = Lit @ wz
+        D = 0.5 * (np.outer(vt, wt) + np.outer(wt, vt))
+        for _ in range(2):
+            delta = R + ws @ (Q_s @ vs)
+            if abs(delta) <= 4 * _EPS * (R + np.abs(ws) @ (np.abs(Q_s) @ np.abs(vs))):
+                break
+            dD = 0.5 * ((ws @ vt) * (wt @ vs) + (ws @ wt) * (vt @ vs))
+            if dD == 0 or not np.isfinite(dD):
+                break
+            Q_s = Q_s + (-delta / dD) * D
+        Xf = L_s.T @ Q_s @ L_s
+        return Q_s, vs, ws, L_s, lamq, 0, np.sqrt(np.sum((Xf - Xd) ** 2)), np.sqrt(np.sum(Xd * Xd)), cond, 0
+    wn = np.sqrt(np.sum(Wz * Wz))
+    Wh = Wz / wn
+    ew = np.linalg.eigvalsh(Wh)
+    if ew[0] >= -8 * n * _EPS:
+        return Q_s, vs, ws, L_s, 0.0, 0, 0.0, 0.0, cond, 4
+    sc = max(np.sqrt(np.sum(Xd * Xd)), abs(c) / wn)
+    Xh = Xd / sc
+    ch = c / (wn * sc)
+    lam, d, V, it, code = _nb_newton(Xh, Wh, ch, maxiter)
+    if code != 0:
+        return Q_s, vs, ws, L_s, 0.0, it, 0.0, 0.0, cond, code
+    k = 0
+    for i in range(n):
+        if d[i] > 0:
+            k += 1
+    Vp = np.zeros((n, k))
+    E = np.zeros((k, k))
+    j = 0
+    for i in range(n):
+        if d[i] > 0:
+            Vp[:, j] = V[:, i]
+            E[j, j] = d[i] * sc
+            j += 1
+    Zb = Lit @ Vp
+    M = Vp.T @ Wz @ Vp
+    a = Zb.T @ vs
+    b = Zb.T @ ws
+    for _ in range(2):
+        if k == 0:
+            break
+        delta = R + b @ (E @ a)
+        if abs(delta) <= 4 * _EPS * (R + np.abs(b) @ (np.abs(E) @ np.abs(a))):
+            break
+        dD = b @ (M @ a)
+        if dD == 0 or not np.isfinite(dD):
+            break
+        Enew = E + (-delta / dD) * M
+        if np.linalg.eigvalsh(0.5 * (Enew + Enew.T))[0] < 0:
+            break
+        E = Enew
+    if k > 0:
+        e, U = np.linalg.eigh(0.5 * (E + E.T))
+        Zf = Zb @ U
+        for j in range(k):
+            Zf[:, j] *= np.sqrt(max(e[j], 0.0))
+        Q_s = Zf @ Zf.T
+        Q_s = 0.5 * (Q_s + Q_s.T)
+    Xf = L_s.T @ Q_s @ L_s
+    return Q_s, vs, ws, L_s, lam * sc / wn, it, np.sqrt(np.sum((Xf - Xd) ** 2)), np.sqrt(np.sum(Xd * Xd)), cond, 0
+
+def _py_balance(A, b):
+    # power-of-two Osborne balancing of [[A, b], [0, 0]] (LAPACK gebal's iteration, no permutation),
+    # centred at 1: x = T x_s
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = b
+    d = np.ones(n + 1)
+    for sweep in range(100):
+        changed = False
+        for i in range(n + 1):
+            c = 0.0
+            r = 0.0
+            for j in range(n + 1):
+                if j != i:
+                    c += M[j, i] * M[j, i]
+                    r += M[i, j] * M[i, j]
+            c = np.sqrt(c)
+            r = np.sqrt(r)
+            if c == 0.0 or r == 0.0:
+                continue
+            s0 = c + r
+            f = 1.0
+            while c < r / 2.0 and f < 2.0**500:
+                c *= 2.0
+                r /= 2.0
+                f *= 2.0
+            while c >= r * 2.0 and f > 2.0**-500:
+                c /= 2.0
+                r *= 2.0
+                f /= 2.0
+            if f != 1.0 and c + r < 0.95 * s0:
+                d[i] *= f
+                for j in range(n + 1):
+                    M[i, j] /= f
+                    M[j, i] *= f
+                changed = True
+        if not changed:
+            break
+    T = d[:n].copy()
+    g = 0.0
+    for i in range(n):
+        g += np.log2(T[i])
+    T = T / 2.0 ** np.round(g / n)
+    return T
+
+def _py_full(A, b, Qd, alpha, R, reach, psd, maxiter):
+    n = A.shape[0]
+    z1 = np.zeros((n, n))
+    z0 = np.zeros(n)
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b)) and np.all(np.isfinite(Qd))):
+        return z1, z0, z0, z0, z1, z1, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 6
+    qn = np.max(np.abs(Qd))
+    if np.max(np.abs(Qd - Qd.T)) > 1e-12 * qn:
+        return z1, z0, z0, z0, z1, z1, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 7
+    if np.max(np.abs(b)) == 0.0:
+        return z1, z0, z0, z0, z1, z1, 0.0, 0, 0.0, 0.0, 0.0, 0.0, 8
+    T = _nb_balance(A, b)
+    A_s = np.empty((n, n))
+    Qd_s = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            A_s[i, j] = A[i, j] / T[i] * T[j]
+            Qd_s[i, j] = 0.5 * (Qd[i, j] + Qd[j, i]) * T[i] * T[j]
+    b_s = b / T
+    Q_s, vs, ws, L_s, mult, it, dist, nxd, cond, code = _nb_weight(A_s, b_s, Qd_s, T, alpha, R, reach, psd, maxiter)
+    Q = np.empty((n, n))
+    L = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            Q[i, j] = Q_s[i, j] / T[i] / T[j]
+            L[i, j] = L_s[i, j] * T[i]
+    val = R + ws @ (Q_s @ vs)
+    mag = R + np.abs(ws) @ (np.abs(Q_s) @ np.abs(vs))
+    return Q, T, vs * T, ws * T, L, Q_s, mult, it, dist, nxd, cond, abs(val) / mag, code
+
+
+
+# --------------------------------------------------------------------------
 # The weight nearest Qd (metric coordinates)
 # --------------------------------------------------------------------------
 
@@ -675,6 +986,7 @@ def nearest_weight(
     R: float = 1.0,
     method: Method = "constrained",
     metric: Metric = "reachability",
+    engine: Engine = "numpy",
 ) -> WeightSolution:
     """Weight ``Q`` nearest ``Qd`` such that the LQR ``(A, B, Q, R)`` has ``alpha`` as a closed-loop eigenvalue.
 
@@ -684,9 +996,81 @@ def nearest_weight(
     (module docstring). This is the inverse-optimal step of Tang's
     procedure (Section 2.4.2); :func:`lqr_hyperplane` adds ``F``, ``G`` and
     the checks.
+
+    ``engine="numpy"`` (default) runs the numpy implementation (~0.5-1 ms);
+    ``engine="numba"`` the same algorithm fused into one compiled kernel
+    (~0.1-0.2 ms; compiled on first use, tens of seconds, then cached on
+    disk), for loops over many designs. The two agree to ~1e-13.
     """
     if method not in ("least_squares", "constrained"):
         raise InputError(f"method must be 'least_squares' or 'constrained'; got {method!r}")
+    if metric not in ("reachability", "given"):
+        raise InputError(f"metric must be 'reachability' or 'given'; got {metric!r}")
+    if engine not in ("numpy", "numba"):
+        raise InputError(f"engine must be 'numpy' or 'numba'; got {engine!r}")
+    kern = _kernels() if engine == "numba" else {}
+    if not kern:
+        return _nearest_weight_reference(A, B, Qd, alpha, R=R, method=method, metric=metric)
+    A, B, Qd = _fast_inputs(A, B, Qd)
+    R = as_positive(R, "R")
+    alpha = _check_alpha(alpha)
+    Q, T, v, w, L, Q_s, mult, its, dist, nxd, cond, cres, code = kern["full"](
+        A, np.ascontiguousarray(B[:, 0]), Qd, alpha, R, metric == "reachability", method == "constrained", 200
+    )
+    if code == 6:
+        raise InputError("A, B and Qd must be finite")
+    if code == 7:
+        raise InputError("Qd must be symmetric")
+    if code == 8:
+        raise InputError("B must not be zero")
+    if code in (1, 2):
+        z, name = (alpha, "alpha") if code == 1 else (1.0 / alpha, "1/alpha")
+        raise InputError(
+            f"{name} = {z:.12g} is an eigenvalue of A; Phi(z) = (zI - A)^-1 B is not defined there, so "
+            f"the preset-eigenvalue LQR design does not apply: choose another alpha"
+        )
+    if code == 3:
+        raise DesignError(
+            f"(A, B) is not (numerically) controllable: the reachability matrix has condition number "
+            f"{cond:.2e} in scaled coordinates, so the reachability metric is undefined; use "
+            f"metric='given' (Frobenius in the given coordinates) or remove the uncontrollable modes"
+        )
+    if code == 4:
+        raise InfeasibleError(
+            f"no positive semidefinite Q satisfies the constraint R + Phi(1/alpha)' Q Phi(alpha) = 0 "
+            f"(R = {R:g}): W = sym(Phi(alpha) Phi(1/alpha)') is positive semidefinite, i.e. Phi(1/alpha) "
+            f"is a positive multiple of Phi(alpha), and no LQR weight Q >= 0 puts alpha = {alpha:g} in "
+            f"the closed loop (the least-squares method may still give an indefinite Q)"
+        )
+    if code == 5:
+        raise InfeasibleError(
+            "no finite multiplier solves the constrained problem (the constraint is only approached "
+            "asymptotically); the problem is numerically infeasible"
+        )
+    con = TangConstraint(alpha=alpha, v=v, w=w, W=0.5 * (np.outer(v, w) + np.outer(w, v)), T=T)
+    return WeightSolution(
+        Q=Q,
+        Qd=Qd,
+        R=R,
+        alpha=alpha,
+        method=method,
+        metric=metric,
+        multiplier=float(mult),
+        distance=float(dist),
+        relative_distance=float(dist / nxd) if nxd > 0 else np.inf,
+        constraint_residual=float(cres),
+        iterations=int(its),
+        L=L,
+        metric_condition=float(cond),
+        constraint=con,
+    )
+
+
+def _nearest_weight_reference(
+    A: Any, B: Any, Qd: Any, alpha: float, *, R: float = 1.0, method: Method = "constrained",
+    metric: Metric = "reachability",
+) -> WeightSolution:
+    """The numpy reference of :func:`nearest_weight` (uncompiled; tests compare the two)."""
     wp = weight_problem(A, B, Qd, alpha, R=R, metric=metric)
     con, T, L_s, Xd, Wz, vz, wz, R, Qd = wp.constraint, wp.T, wp.L_s, wp.Xd, wp.W, wp.vz, wp.wz, wp.R, wp.Qd
     cond = wp.metric_condition
@@ -865,6 +1249,7 @@ def lqr_hyperplane(
     R: float = 1.0,
     method: Method = "constrained",
     metric: Metric = "reachability",
+    engine: Engine = "numpy",
     alpha_tol: float = 1e-9,
     simple_tol: float = 1e-6,
     structure_tol: float = 1e-6,
@@ -899,6 +1284,8 @@ def lqr_hyperplane(
         Control weight (> 0; the thesis fixes 1).
     method : {"constrained", "least_squares"}
     metric : {"reachability", "given"}
+    engine : {"numpy", "numba"}
+        See :func:`nearest_weight` (same answer; numba is faster once compiled).
 
     Returns
     -------
@@ -923,7 +1310,7 @@ def lqr_hyperplane(
     from ..lti import dlqr, left_eigenvector
 
     A, B = _single_input(A, B)
-    ws = nearest_weight(A, B, Qd, alpha, R=R, method=method, metric=metric)
+    ws = nearest_weight(A, B, Qd, alpha, R=R, method=method, metric=metric, engine=engine)
     alpha = ws.alpha
     n = A.shape[0]
     T = ws.constraint.T
@@ -1039,6 +1426,7 @@ def qltr_hyperplanes(
     method: Method = "constrained",
     R: float = 1.0,
     metric: Metric = "reachability",
+    engine: Engine = "numpy",
 ) -> QLTRDesign:
     """qLTR sliding hyperplanes (Section 4.5 step 3, Conjecture 4.1): ``Qd = rho C'C`` for each ``rho``.
 
@@ -1051,7 +1439,7 @@ def qltr_hyperplanes(
         Chapter 5 ``dlqe``; stored for the recovery analysis.
     alpha : float
     rhos : sequence of float > 0
-    method, R, metric
+    method, R, metric, engine
         As :func:`lqr_hyperplane`.
 
     Raises
@@ -1073,7 +1461,7 @@ def qltr_hyperplanes(
     out = []
     for rho in rl:
         try:
-            out.append(lqr_hyperplane(A, B, rho * (C.T @ C), alpha, R=R, method=method, metric=metric))
+            out.append(lqr_hyperplane(A, B, rho * (C.T @ C), alpha, R=R, method=method, metric=metric, engine=engine))
         except DvscError as exc:
             raise type(exc)(f"rho = {rho:g}: {exc}") from exc
     return QLTRDesign(

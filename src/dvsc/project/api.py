@@ -11,7 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -33,7 +33,7 @@ from .plant import SampledPlant, build_plant, perturb_plant
 from .robustness import RobustnessResult, evaluate_family
 from .scenarios import ObserverDesign, ScenarioRun, design_observer, run_scenario
 from .schema import DesignSpec, parse_design, read_design_text
-from .util import dump_json, fmt, jsonable
+from .util import fmt, jsonable
 
 __all__ = [
     "CheckResult",
@@ -313,6 +313,8 @@ class DesignRun:
                 f"(relative, below target crossover), crossover {fmt(a.crossover) if a.crossover else 'none'} rad/s, "
                 f"GM {fmt(a.summary()['gain_margin_db'])} dB, PM {fmt(a.summary()['phase_margin_deg'])} deg, "
                 f"max|S| {20 * math.log10(a.peak_sensitivity):.2f} dB, stable inside layer: {a.closed_loop_stable}"
+                + (f", Riccati residual {a.riccati_residual:.1e}" if a.riccati_residual is not None else "")
+                + (f", cond(eigenvectors of A - BF) {a.eigvec_condition:.2g}" if a.eigvec_condition is not None else "")
             )
         if self.auto is not None:
             lines.append("  auto rho: " + self.auto.message)
@@ -369,8 +371,18 @@ def design_file(path: str | Path, *, out: str | Path | None = None, family: bool
     else:
         rhos = [None]
     say("designing hyperplanes")
-    designs = hyperplane_designs(spec, chk.plant, chk.target.H, alpha, [r for r in rhos if r is not None] or None) \
-        if h.method == "qltr" else hyperplane_designs(spec, chk.plant, chk.target.H, alpha)
+    try:
+        designs = hyperplane_designs(spec, chk.plant, chk.target.H, alpha, [r for r in rhos if r is not None] or None) \
+            if h.method == "qltr" else hyperplane_designs(spec, chk.plant, chk.target.H, alpha)
+    except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
+        if h.method == "qltr":
+            what = f"hyperplane.rho = {', '.join(f'{r:g}' for r in rhos)} (lqr_method = {h.lqr_method!r})"
+        elif h.method == "lqr":
+            what = f"hyperplane.Qd with lqr_method = {h.lqr_method!r}"
+        else:
+            what = "hyperplane.poles"
+        raise DesignFileError(spec.path, [f"{spec.path}: {what}, dvsc.alpha = {alpha:g}: the hyperplane cannot be designed: "
+                                          f"{_first_line(exc)}"]) from exc
     analyses = tuple(analyse_hyperplane(chk.plant, chk.target, d, alpha, chk.omega, r) for d, r in zip(designs, rhos))
     from ..analysis.frequency import target_loop
 
@@ -447,6 +459,14 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
 # sweep
 # ----------------------------------------------------------------------------
 SWEEP_FIELDS = ("recovery_error_db", "crossover", "gain_margin_db", "phase_margin_deg", "peak_sensitivity_db", "settling_time")
+SWEEP_LABELS = {
+    "recovery_error_db": "relative recovery error below target crossover (dB)",
+    "crossover": "compensator loop crossover (rad/s)",
+    "gain_margin_db": "gain margin (dB)",
+    "phase_margin_deg": "phase margin (deg)",
+    "peak_sensitivity_db": "peak sensitivity max|S| (dB)",
+    "settling_time": "settling time (s)",
+}
 
 
 @dataclass(frozen=True)
@@ -504,7 +524,7 @@ class SweepResult:
         ax.set_yticklabels([f"{a:g}" for a in self.alpha], fontsize=7)
         ax.set_xlabel("log10 rho")
         ax.set_ylabel("alpha")
-        ax.set_title(field_name.replace("_", " "), fontsize=10)
+        ax.set_title(SWEEP_LABELS.get(field_name, field_name), fontsize=10)
         for i in range(Z.shape[0]):
             for j in range(Z.shape[1]):
                 txt = "x" if (i, j) in self.failures else ("-" if not np.isfinite(Z[i, j]) else f"{Z[i, j]:.3g}")

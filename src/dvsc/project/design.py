@@ -25,11 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DesignError, DvscError, InfeasibleError, InputError, NumericalError
-from .diagnostics import PlantDiagnostics
+from ..errors import DvscError, InfeasibleError, InputError
 from .plant import SampledPlant
 from .schema import DesignSpec, TargetSpec
-from .util import fmt, jsonable
+from .util import jsonable
 
 __all__ = [
     "TargetDesign",
@@ -291,7 +290,7 @@ def analyse_hyperplane(plant: SampledPlant, target: TargetDesign, design: Any, a
                        rho: float | None = None) -> HyperplaneAnalysis:
     """Loops, recovery error and margins of one hyperplane design (inside the boundary layer)."""
     from ..analysis.recovery import recovery_error
-    from ..design import equivalent_feedback, sliding_matrix
+    from ..design import sliding_matrix
 
     A, B, C = plant.A, plant.B, plant.C
     G = np.atleast_2d(np.asarray(design.G, float))

@@ -133,16 +133,18 @@ def plant_diagnostics(plant: SampledPlant) -> PlantDiagnostics:
         )
     near = zeros[(np.abs(zeros) <= 1 + ZERO_TOL) & (np.abs(zeros) > 0.98)]
     if near.size:
-        warnings.append("zero(s) close to the unit circle: " + ", ".join(fmt(z) for z in near)
+        warnings.append("zero(s) on or close to the unit circle: " + ", ".join(fmt(z) for z in near)
                         + " (lightly damped, recovery there needs very large rho)")
     if sm <= _MARGIN_LOST:
         warnings.append("the plant is not stabilizable: an unstable mode cannot be moved by the input")
     elif cm <= 1e-8:
-        warnings.append(f"controllability margin {cm:.2g}: a mode is almost uncontrollable")
+        warnings.append(f"controllability margin {cm:.2g} (scaled PBH test): a mode is nearly uncontrollable from the input, "
+                        "or two modes nearly coincide")
     if dm <= _MARGIN_LOST:
         warnings.append("the plant is not detectable: an unstable mode does not show in the output")
     elif om <= 1e-8:
-        warnings.append(f"observability margin {om:.2g}: a mode is almost unobservable")
+        warnings.append(f"observability margin {om:.2g} (scaled PBH test): a mode is nearly unobservable from the output, "
+                        "or two modes nearly coincide")
     decades = float(math.log10(np.max(T) / np.min(T)))
     return PlantDiagnostics(
         poles=poles, zeros=zeros, zeros_outside=out, minimum_phase=out.size == 0,

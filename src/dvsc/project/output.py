@@ -142,10 +142,11 @@ def _design_html(run, figs) -> str:
         s = a.summary()
         rows.append([("-" if a.rho is None else f"{a.rho:.4g}"), f"{a.recovery_error_db:.2f}", fmt(a.crossover) if a.crossover else "-",
                      fmt(s["gain_margin_db"]), fmt(s["phase_margin_deg"]), f"{20 * math.log10(a.peak_sensitivity):.2f}",
-                     "-" if a.riccati_residual is None else f"{a.riccati_residual:.2g}", a.closed_loop_stable,
+                     "-" if a.riccati_residual is None else f"{a.riccati_residual:.2g}",
+                     "-" if a.eigvec_condition is None else f"{a.eigvec_condition:.2g}", a.closed_loop_stable,
                      ", ".join(f"{x:.4g}" for x in a.G.ravel())])
     parts.append(_table(["rho", "recovery error (dB, rel., below crossover)", "crossover (rad/s)", "GM (dB)", "PM (deg)",
-                         "max|S| (dB)", "Riccati residual", "stable inside layer", "G"], rows))
+                         "max|S| (dB)", "Riccati residual", "cond(eigvecs A - BF)", "stable inside layer", "G"], rows))
     if run.auto is not None:
         parts.append("<h2>Auto rho</h2>")
         parts.append(f"<p>{escape(run.auto.message)}</p>")
@@ -184,7 +185,7 @@ def write_simulation(sim, out) -> Path:
             m = r.metrics
             st = m.get("settling_time")
             rows.append([r.scenario.name, r.scenario.kind, "-" if st is None or not math.isfinite(st) else f"{st * 1e3:.3g}",
-                         f"{m['peak_error']:.4g}", f"{m['rms'] * r.scale:.4g}", f"{m['peak_u']:.4g}", f"{100 * m['fraction_outside']:.1f}",
+                         f"{m['peak_error']:.4g}", f"{m['rms']:.4g}", f"{m['peak_u']:.4g}", f"{100 * m['fraction_outside']:.1f}",
                          m["returned_to_boundary_layer"], m["reaching_condition_held"]])
         body.append(_table(["scenario", "kind", "settling (ms)", f"peak error", "rms error", "peak |u|", "% outside layer",
                             "inside at end", "reaching condition held"], rows))

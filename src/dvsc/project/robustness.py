@@ -16,7 +16,7 @@ Per member:
   the member plant (model mismatch: the observer and law keep the nominal
   model).
 
-The summary gives the mean over members and the worst case of each figure
+The summary gives the mean over members (of the finite values) and the worst case of each figure
 (smallest margin - for the gain margin the one nearest 0 dB, either sign -, largest peak sensitivity / spectral radius / error /
 settling time; a run that never settles counts as worst), and names the
 **worst member**: an unstable member if there is one (largest spectral
@@ -27,7 +27,7 @@ radius), else the one with the largest peak sensitivity ``max |S|``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np

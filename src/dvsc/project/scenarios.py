@@ -225,6 +225,9 @@ def run_scenario(spec: DesignSpec, s: ScenarioSpec, design_plant: SampledPlant, 
         m["settling_time"] = res.settling_time(s.settle_tolerance)
     except InputError:
         m["settling_time"] = None
+    # position figures in the reporting unit (tracks when plant.tpi is given)
+    m["rms"] = float(m["rms"] * scale)
+    m["three_sigma"] = float(m["three_sigma"] * scale)
     m["peak_error"] = float(np.max(np.abs(res.error)) * scale)
     m["final_error"] = float(abs(res.error[-1]) * scale)
     m["left_boundary_layer"] = bool(m["fraction_outside"] > 0)

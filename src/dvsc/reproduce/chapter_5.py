@@ -49,12 +49,13 @@ def _bode_data():
     }
 
 
-def _time_domain(progress: Progress):
-    """H5's time-domain study, or None if it is not importable (reported as a failure by build)."""
-    with progress.step(f"{KEY}: one-track step and 25-track runs (simulation)"):
-        from ..studies import chapter_5_time
+def _time_domain(progress: Progress) -> dict:
+    """H5's time-domain study for every rho (the thesis simulates rho = 1e14; the
+    other two test its remark that the control effort does not grow with rho)."""
+    from ..studies.chapter_5_time import run_chapter_5_time
 
-        return chapter_5_time.run_chapter_5_time()
+    with progress.step(f"{KEY}: one-track step and 25-track runs (simulation)"):
+        return {rho: run_chapter_5_time(rho=rho, alpha=DESIGN_ARGS["alpha"]) for rho in DESIGN_ARGS["rhos"]}
 
 
 def build(progress: Progress) -> ExampleReport:
@@ -191,8 +192,9 @@ def build(progress: Progress) -> ExampleReport:
         reason_if_differs=(
             "the qLTR design has already converged at rho = 1e14: F changes by "
             f"{dF:.0e} relative up to 1e17 and the loops coincide; the limit is not the target loop (the recovery "
-            "error stays at " f"{gaps[-1]:+.1f} dB relative below crossover, Theorem 4.1's exact-recovery "
-            "condition fails), so raising rho beyond 1e14 buys nothing on this plant"),
+            "error stays at " f"{gaps[-1]:+.1f} dB relative below crossover; Theorem 4.1's exact-recovery "
+            f"condition holds: {'yes' if r.residue_checks[-1].exact_recovery else 'no'}), so raising rho beyond "
+            "1e14 buys nothing on this plant"),
     ))
     wcs = [p["loop_crossover"] for p in per]
     claims.append(claim(
@@ -225,6 +227,10 @@ def build(progress: Progress) -> ExampleReport:
     claims.extend(time_claims)
 
     # ------------------------------------------------------------- figures
+    with np.errstate(divide="ignore"):
+        sdb = np.array([20 * np.log10(lp.sigma_loop[:, 0]) for lp in r.loops])
+    loop_spread_db = float(np.max(np.abs(sdb - sdb[0])))
+
     def fig_5_2():
         from ..report.plots import bode_plot, new_figure
 
@@ -263,7 +269,8 @@ def build(progress: Progress) -> ExampleReport:
                    "dlqe target filter of listing C.2, H = A M; drawn up to Nyquist pi/ts."),
         FigureSpec("5.8", "Recovery of the Target Filter Loop", fig_5_8,
                    "Target loop and the compensator loop G K (loop broken at the plant output) for "
-                   "rho = 1e14, 1e16, 1e17; the three G K curves lie on top of each other."),
+                   "rho = 1e14, 1e16, 1e17; the G K curves differ from each other by at most "
+                   f"{loop_spread_db:.1e} dB."),
         *time_figs,
     )
     results = {
@@ -291,11 +298,161 @@ def build(progress: Progress) -> ExampleReport:
         results=results,
         claims=tuple(claims),
         figures=figures,
-        seeds=dict(getattr(time, "seeds", {}) or {}),
-        study=(r, time),
+        seeds={},
+        study={"design": r, "time": time},
     )
 
 
-def _time_parts(time, r):
+def _sim_dict(sim, tpi: float) -> dict:
+    """Scalar figures of one SimulationResult (the series stay in the figures)."""
+    ex = sim.excursions()
+    return {
+        "n_steps": int(sim.n_steps),
+        "settling_time": sim.settling_time(),
+        "peak_u": sim.peak_u(),
+        "rms_u": sim.rms_u(),
+        "final_position_tracks": float(sim.y[-1] * tpi),
+        "final_estimate_tracks": float(sim.x_hat[sim.t.size - 1, 0] * tpi),  # same instant as y[-1]
+        "setpoint_tracks": float(sim.r[-1] * tpi),
+        "max_abs_s_hat_over_phi": float(np.max(np.abs(sim.s_hat)) / sim.phi),
+        "excursions": ex,
+        "inside_at_end": bool(sim.inside[-1]),
+        "fraction_outside": sim.fraction_outside(),
+        "reaching_condition_held": sim.reaching_condition_held(),
+    }
+
+
+def _hf_fraction(u: np.ndarray, ts: float) -> float:
+    """Share of the energy of u (mean removed) at or above half the Nyquist frequency."""
+    U = np.fft.rfft(u - u.mean())
+    f = np.fft.rfftfreq(u.size, ts)
+    E = np.abs(U) ** 2
+    return float(E[f >= f[-1] / 2].sum() / E.sum())
+
+
+def _time_parts(time: dict, r):
     """Results, claims and figures of the time-domain study (Figures 5.9-5.11)."""
-    raise NotImplementedError  # replaced below once dvsc.studies.chapter_5_time exists
+    rhos = list(time)
+    main = time[rhos[0]]
+    tpi, ts = main.tpi, float(main.one_track.ts)
+    one, ic, seek = main.one_track, main.ic_25, main.seek_25
+    results = {
+        "rho": main.rho, "alpha": main.alpha, "G": main.G, "F": main.F, "K": main.K, "phi": main.phi,
+        "H": main.H, "observer_poles": main.observer_poles, "closed_loop_poles": main.closed_loop_poles,
+        "tpi": tpi, "ts": ts,
+        "one_track": _sim_dict(one, tpi),
+        "ic_25": _sim_dict(ic, tpi),
+        "seek_25": _sim_dict(seek, tpi),
+        "one_track_tracking": _sim_dict(main.one_track_tracking, tpi),
+        "seek_25_tracking": _sim_dict(main.seek_25_tracking, tpi),
+        "one_track_peak_u_per_rho": {f"{rho:g}": time[rho].one_track.peak_u() for rho in rhos},
+        "one_track_u_high_frequency_fraction": _hf_fraction(one.u, ts),
+        "study_figures": main.figures,
+    }
+    claims = []
+    st = 1e3 * one.settling_time()
+    claims.append(claim(
+        "chapter5.one_track_settling",
+        "rho = 1e14: a one-track step (1/17500 in) settles in about 4.5 ms (Section 5.3, Figure 5.9)",
+        thesis="about 4.5 ms", value=st, measured=f"{st:.2f} ms (2 % band)",
+        holds=(not math.isnan(st)) and 0.7 * 4.5 <= st <= 1.3 * 4.5,
+        criterion="2 % settling time within 30 % of 4.5 ms (3.15 .. 5.85 ms), loop of Figures 5.5/5.6",
+        reason_if_differs="the computed one-track step settles outside 3.15 .. 5.85 ms",
+    ))
+    pk = results["one_track_peak_u_per_rho"]
+    pk_vals = list(pk.values())
+    claims.append(claim(
+        "chapter5.control_effort",
+        "The control effort stays small although rho is large, unlike traditional LTR where effort grows with recovery (Section 5.3)",
+        thesis="control effort relatively small; does not grow with rho",
+        value={"peak_u_A": pk},
+        measured="peak |u| = " + ", ".join(f"{v * 1e3:.3f} mA (rho = {k})" for k, v in pk.items()),
+        holds=pk_vals[-1] <= 1.1 * pk_vals[0],
+        criterion="one-track peak |u| at rho = 1e17 no more than 10 % above that at rho = 1e14",
+        reason_if_differs="the control effort grows with rho",
+        note=("holds trivially here: the qLTR design has converged by rho = 1e14 (see "
+              "chapter5.recovery_improves_with_rho), so the three loops are the same"
+              if abs(pk_vals[-1] / pk_vals[0] - 1) < 1e-6 else ""),
+    ))
+    hf = results["one_track_u_high_frequency_fraction"]
+    claims.append(claim(
+        "chapter5.control_high_frequency",
+        "A high-frequency component is evident in the control effort (Figure 5.9)",
+        thesis="high-frequency component in u", value=hf,
+        measured=f"{100 * hf:.1f} % of the energy of u at >= {0.25 / ts:.0f} Hz (half Nyquist)",
+        holds=hf > 0.5, criterion="more than half of the energy of u (mean removed) above half the Nyquist frequency",
+        reason_if_differs="the control effort is not dominated by high frequencies",
+        note="it is the alpha = -0.92 mode: a real eigenvalue near -1 alternates sign every sample",
+    ))
+    yend, xend = results["one_track"]["final_position_tracks"], results["one_track"]["final_estimate_tracks"]
+    claims.append(claim(
+        "chapter5.observer_position",
+        "The observer's estimate of position does not converge to the actual position (Section 5.3)",
+        thesis="x_hat_1 does not converge to y", value={"y_tracks": yend, "x_hat_1_tracks": xend},
+        measured=f"at 20 ms: y = {yend:.6f} tracks, x_hat_1 = {xend:.2e} tracks",
+        holds=abs(yend - xend) >= 0.5, criterion="|y - x_hat_1| at the end >= half a track (the step size)",
+        reason_if_differs="the estimate converges to the position",
+        note=("in the unity-feedback loop of Figures 5.5/5.6 the observer is driven by y - r, so x_hat estimates "
+              "the error state: x_hat_1 -> 0 while y -> r"),
+    ))
+    for key, sim, fig, text in (("ic_25", ic, "5.10", "initial condition [25/TPI 0 0 0]"),
+                                ("seek_25", seek, "5.11", "25-track set-point change")):
+        d = results[key]
+        ex = d["excursions"]
+        left = d["max_abs_s_hat_over_phi"] > 1.0
+        back = bool(ex) and ex[-1][1] is not None and d["inside_at_end"]
+        claims.append(claim(
+            f"chapter5.{key}_leaves_and_returns",
+            f"{text.capitalize()}: the trajectory leaves the boundary layer and returns inside it (Section 5.4, Figure {fig})",
+            thesis="leaves |S| <= phi and re-enters",
+            value={"max_abs_s_hat_over_phi": d["max_abs_s_hat_over_phi"], "excursions": ex,
+                   "reaching_condition_held": d["reaching_condition_held"]},
+            measured=(f"max |S_hat|/phi = {d['max_abs_s_hat_over_phi']:.2f}; outside at steps "
+                      + ", ".join(f"{a}..{'end' if b is None else b - 1}" for a, b in ex)
+                      + f" ({1e3 * ts:.2f} ms each); inside from then on: {'yes' if back else 'no'}; "
+                      f"|S(k+1)| < |S(k)| outside: {'yes' if d['reaching_condition_held'] else 'no'}"),
+            holds=left and back,
+            criterion="max |S_hat| > phi, and |S_hat| <= phi again before the end and at the end",
+            reason_if_differs="the trajectory does not leave the layer, or does not come back",
+        ))
+
+    def fig_5_9():
+        from ..report.plots import new_figure, time_plot
+
+        fig, axes = new_figure(2, 1, sharex=True, figsize=(7.5, 7.0))
+        time_plot([
+            {"t": one.t, "y": one.y * tpi, "label": "position y"},
+            {"t": one.t, "y": one.x_hat[: one.t.size, 0] * tpi, "label": "observer estimate x_hat_1",
+             "linestyle": "--"},
+            {"t": one.t, "y": one.r * tpi, "label": "set point (1 track)", "color": "0.4", "linestyle": ":"},
+        ], ax=axes[0], title=f"One-track step, rho = {main.rho:g} (settling {st:.2f} ms)", step=True)
+        time_plot([{"t": one.t, "y": one.u, "label": "control effort u"}], ax=axes[1],
+                  ylabel="Control effort u (A)", step=True)
+        axes[0].set_xlabel("")
+        return fig
+
+    def sliding_fig(sim, title):
+        def draw():
+            from ..report.plots import new_figure, sliding_plot
+
+            fig, axes = new_figure(1, 2, figsize=(10.5, 4.4))
+            sliding_plot(sim.t, sim.s_hat, sim.phi, ax=axes[0], ylabel="S_hat = G (x_d - x_hat)", label="S_hat(k)",
+                         title=title + f" ({1e3 * sim.t[-1]:.0f} ms)")
+            n = min(sim.t.size, 20)
+            sliding_plot(sim.t[:n], sim.s_hat[:n], sim.phi, ax=axes[1], ylabel="S_hat", label="S_hat(k)",
+                         title=f"first {n} samples")
+            return fig
+        return draw
+
+    figs = (
+        FigureSpec("5.9", "Step Response (one track) and Control Effort", fig_5_9,
+                   "Loop of Figures 5.5/5.6 (unity feedback, observer driven by y - r), rho = 1e14; position in "
+                   "tracks against ms; the dashed line is the observer's position estimate."),
+        FigureSpec("5.10", "Sliding Surface for Initial Conditions [25/TPI 0 0 0]'", sliding_fig(ic, "x(0) = [25/TPI 0 0 0]'"),
+                   "Regulation from a 25-track initial error, observer at zero; the boundary layer +/-phi shaded."),
+        FigureSpec("5.11", "Sliding Surface for 25 Track Set Point Change", sliding_fig(seek, "25-track set-point change"),
+                   "Loop of Figures 5.5/5.6. Through the reference model of Figure 2.8 instead, the seek stays "
+                   "inside the layer (max |S_hat|/phi = "
+                   f"{results['seek_25_tracking']['max_abs_s_hat_over_phi']:.1e}; see results.json)."),
+    )
+    return results, claims, figs

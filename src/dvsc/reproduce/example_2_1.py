@@ -45,6 +45,10 @@ def build(progress: Progress) -> ExampleReport:
     settle_ms = 1e3 * r.settings["settle"]
     dur_ms = 1e3 * r.settings["duration"]
 
+    linear = all(run.fraction_outside == 0.0 for run in r.runs.values())
+    scaling = (" (every run stays inside the boundary layer, where the loop is linear)" if linear
+               else " (approximately: some runs leave the boundary layer)")
+
     def pct(sc, ff):
         return f"{ots[sc][ff]:.2f} % (whole run {ot[sc][ff]:.2f} %)"
 
@@ -93,7 +97,7 @@ def build(progress: Progress) -> ExampleReport:
         thesis="nearly 5 %", value={"steady": ots[bv]["none"], "whole_run": ot[bv]["none"]}, measured=pct(bv, "none"),
         holds=_within(ots[bv]["none"], 3.5, 6.5), criterion=f"{window} within 30 % of 5 % (3.5 .. 6.5 %)",
         reason_if_differs=(
-            "the error without feedforward is proportional to the disturbance amplitude, which the thesis "
+            "the error without feedforward is proportional to the disturbance amplitude" + scaling + ", which the thesis "
             "does not state in volts (Table 2.2 gives '10 g'); the study uses 0.02 V per harmonic "
             f"(vibration_amplitude = {r.settings['vibration_amplitude']:g} V) and the +0.04 V bias"),
     ))
@@ -108,7 +112,9 @@ def build(progress: Progress) -> ExampleReport:
     ))
     windage_reason = (
         "the thesis gives no intensity for the windage noise; the study scales it to "
-        f"{r.settings['windage_rms']:g} V RMS (seed {SEED}), and the off-track figure of a random run scales with it")
+        f"{r.settings['windage_rms']:g} V RMS (seed {SEED}), and the off-track figure of a random run scales with it"
+        + scaling + "; but no single intensity fits both cases: the thesis's bias/none ratio is 3/1.5 = 2.0, ours is "
+        f"{ots[mb]['bias'] / ots[mb]['none']:.2f}")
     claims.append(claim(
         "example2_1.model_based.bias",
         "Model-based disturbance: the bias estimator gives about 3 % off-track (Figure 2.12)",
@@ -131,9 +137,11 @@ def build(progress: Progress) -> ExampleReport:
         measured=f"bias {ots[mb]['bias']:.2f} % vs none {ots[mb]['none']:.2f} %",
         holds=ots[mb]["bias"] > ots[mb]["none"], criterion=f"{window}: bias case > no-feedforward case",
         reason_if_differs=(
-            "in our runs the bias estimator's lagging estimate roughly cancels its benefit: the two cases are "
-            f"within {abs(ots[mb]['bias'] - ots[mb]['none']):.2f} % of each other rather than a factor 2 apart; "
-            + windage_reason),
+            f"in our runs the two cases are within {abs(ots[mb]['bias'] - ots[mb]['none']):.2f} % of a track of "
+            f"each other (bias estimator {'better' if ots[mb]['bias'] < ots[mb]['none'] else 'worse'}), not a "
+            "factor 2 apart, although the bias estimate does lag the disturbance (Figure 2.13). The disturbance "
+            "intensity cannot explain it (both cases scale alike); the ordering depends on the disturbance "
+            "spectrum and on the bias observer's gain (listing A.1's Hs, read as H = max .* Hs)"),
     ))
     claims.append(claim(
         "example2_1.error_ratio",
@@ -176,6 +184,7 @@ def build(progress: Progress) -> ExampleReport:
 
         fig, axes = new_figure(2, 1, sharex=True, figsize=(7.5, 7.0))
         position_axes(axes[0], bv, "Position response, bias + vibration disturbance")
+        axes[0].set_xlabel("")
         dist = r.runs[(bv, "bias")]
         time_plot([
             {"t": dist.t, "y": dist.d, "label": "disturbance d", "color": "k"},

@@ -141,10 +141,10 @@ def build(progress: Progress) -> ExampleReport:
             holds=all((not math.isnan(x)) and 0.35 <= x <= 0.65 for x in flat2),
             criterion="2 % settling time of every channel within 30 % of 0.5 s (0.35 .. 0.65 s)",
             reason_if_differs=(
-                "the computed responses are slower: one channel has a slow tail (cross-coupling of the two "
-                "channels through the RPV dynamics) that keeps it outside the 2 % band for about 1 s or more; "
-                "the thesis reads 0.5 s off its plot, and 4/(zeta w_n) at 10 rad/s is itself 0.4-0.6 s only for "
-                "a dominant second-order response"),
+                "the computed responses are slower: the largest 2 % settling time is "
+                + ("beyond the end of the run" if any(math.isnan(x) for x in flat2)
+                   else f"{max(flat2):.2f} s") +
+                f", from slow tails visible in Figure {fig}; the 5 % settling times are in the measured column"),
         ))
         sse = {m: [float(abs(x)) for x in np.asarray(s["steady_state_error"])] for m, s in st.items()}
         claims.append(claim(

@@ -74,7 +74,12 @@ def const_vector(L, Aref, Bref, per_plant: bool) -> tuple[np.ndarray, tuple]:
     return c, masks
 
 
+_DIR: list[Path] = []
+
+
 def _cache_dir() -> Path:
+    if _DIR:
+        return _DIR[0]
     cands = []
     if os.environ.get("DVSC_KERNEL_CACHE"):
         cands.append(Path(os.environ["DVSC_KERNEL_CACHE"]))
@@ -85,6 +90,7 @@ def _cache_dir() -> Path:
             d.mkdir(parents=True, exist_ok=True)
             probe = d / ".probe"
             probe.write_text("ok")
+            _DIR.append(d)
             return d
         except OSError:
             continue

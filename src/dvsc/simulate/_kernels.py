@@ -131,3 +131,116 @@ def filter_batch(Ad, Bw, Cd, Dw, X0, V, out):  # pragma: no cover - compiled
                 xn[i] = a
             for i in range(n):
                 x[i] = xn[i]
+
+
+@njit(cache=True, nogil=True)
+def filter_block(Ad, Bw, Cd, Dw, X, V, out):  # pragma: no cover - compiled
+    """Lanes innermost: ``out[k, t] += Cd x_t(k) + Dw v[k, :, t]``; ``X`` (n, L) is updated in place."""
+    n = Ad.shape[0]
+    N = V.shape[0]
+    nw = V.shape[1]
+    Lw = V.shape[2]
+    xn = np.empty((n, Lw))
+    for k in range(N):
+        ok = out[k]
+        Vk = V[k]
+        for j in range(n):
+            c = Cd[j]
+            Xj = X[j]
+            for t in range(Lw):
+                ok[t] += c * Xj[t]
+        for j in range(nw):
+            c = Dw[j]
+            Vj = Vk[j]
+            for t in range(Lw):
+                ok[t] += c * Vj[t]
+        for i in range(n):
+            xi = xn[i]
+            for t in range(Lw):
+                xi[t] = 0.0
+            for j in range(n):
+                a = Ad[i, j]
+                Xj = X[j]
+                for t in range(Lw):
+                    xi[t] += a * Xj[t]
+            for j in range(nw):
+                b = Bw[i, j]
+                Vj = Vk[j]
+                for t in range(Lw):
+                    xi[t] += b * Vj[t]
+        for i in range(n):
+            Xi = X[i]
+            xi = xn[i]
+            for t in range(Lw):
+                Xi[t] = xi[t]
+
+
+@njit(cache=True, nogil=True)
+def shaped_noise_block(seed, Ad, Bw, Cd, Dw, L0, stationary, out):  # pragma: no cover - compiled
+    """Batch seeding: ``out[k, t] +=`` one realization of the sampled shaping filter per lane.
+
+    Normals come from numba's thread-local Mersenne Twister seeded with ``seed``
+    (so a block's realization does not depend on which thread runs it).
+    """
+    np.random.seed(seed)
+    n = Ad.shape[0]
+    nw = Bw.shape[1]
+    N = out.shape[0]
+    Lw = out.shape[1]
+    X = np.zeros((n, Lw))
+    if stationary:
+        z = np.empty(n)
+        for t in range(Lw):
+            for j in range(n):
+                z[j] = np.random.standard_normal()
+            for i in range(n):
+                a = 0.0
+                for j in range(n):
+                    a += L0[i, j] * z[j]
+                X[i, t] = a
+    V = np.empty((nw, Lw))
+    xn = np.empty((n, Lw))
+    for k in range(N):
+        for j in range(nw):
+            for t in range(Lw):
+                V[j, t] = np.random.standard_normal()
+        ok = out[k]
+        for j in range(n):
+            c = Cd[j]
+            Xj = X[j]
+            for t in range(Lw):
+                ok[t] += c * Xj[t]
+        for j in range(nw):
+            c = Dw[j]
+            Vj = V[j]
+            for t in range(Lw):
+                ok[t] += c * Vj[t]
+        for i in range(n):
+            xi = xn[i]
+            for t in range(Lw):
+                xi[t] = 0.0
+            for j in range(n):
+                a = Ad[i, j]
+                Xj = X[j]
+                for t in range(Lw):
+                    xi[t] += a * Xj[t]
+            for j in range(nw):
+                b = Bw[i, j]
+                Vj = V[j]
+                for t in range(Lw):
+                    xi[t] += b * Vj[t]
+        for i in range(n):
+            Xi = X[i]
+            xi = xn[i]
+            for t in range(Lw):
+                Xi[t] = xi[t]
+
+
+@njit(cache=True, nogil=True)
+def white_noise_block(seed, std, out):  # pragma: no cover - compiled
+    np.random.seed(seed)
+    N = out.shape[0]
+    Lw = out.shape[1]
+    for k in range(N):
+        for t in range(Lw):
+            out[k, t] += std * np.random.standard_normal()

@@ -11,7 +11,7 @@ from ..errors import DimensionError, InputError, SimulationError
 from .closed_loop import DEFAULT_FLUSH, LoopArrays
 from .loop import DvscController, Observer, Plant, as_plant
 from .results import BatchResult
-from .signals import Disturbance, ShapedNoise, SumDisturbance, WhiteNoise, as_generator
+from .signals import Disturbance, ShapedNoise, SumDisturbance, WhiteNoise
 from .trajectory import ReferenceModel
 
 __all__ = ["simulate_batch"]
@@ -64,72 +64,119 @@ def _time_major(x: Any, T: int, N: int, name: str) -> np.ndarray:
 
 def _seeds(seeds: Any, T: int):
     """('per', [seed_i]) for a sequence of seeds; ('batch', Generator) for one seed / Generator / None."""
-    if seeds is None or isinstance(seeds, (int, np.integer, np.random.SeedSequence, np.random.Generator)):
-        return "batch", as_generator(seeds)
+    if isinstance(seeds, np.random.Generator):
+        return "batch", seeds
+    if seeds is None:
+        return "batch", np.random.SeedSequence()
+    if isinstance(seeds, (int, np.integer, np.random.SeedSequence)):
+        return "batch", seeds
     seeds = list(seeds)
     if len(seeds) != T:
         raise DimensionError(f"seeds must have one entry per trajectory ({T}); got {len(seeds)}")
     return "per", seeds
 
 
-def _batch_random(term: Disturbance, N: int, ts: float, T: int, rng: np.random.Generator, out: np.ndarray):
-    """Add ``term``'s realizations for all trajectories to ``out`` (N, T), drawing in chunks."""
-    from ._kernels import filter_batch
+def _to_blocks(a: np.ndarray, T: int, nb: int) -> np.ndarray:
+    """(T, N) per-trajectory rows -> block-major (nb, N, BLOCK); padded lanes repeat the last row."""
+    from ._codegen import BLOCK
 
-    if isinstance(term, WhiteNoise):
-        for c0 in range(0, T, _CHUNK):
-            c1 = min(T, c0 + _CHUNK)
-            out[:, c0:c1] += term.std * rng.standard_normal((N, c1 - c0))
-        return
-    if isinstance(term, ShapedNoise):
-        f = term.discrete(ts)
-        nf = f.Ad.shape[0]
-        L0 = None
-        if term.start == "stationary":
-            from .signals import _sqrt_psd
-
-            L0 = _sqrt_psd(f.Pss)
-        for c0 in range(0, T, _CHUNK):
-            c1 = min(T, c0 + _CHUNK)
-            nt = c1 - c0
-            x0 = (rng.standard_normal((nt, nf)) @ L0.T) if L0 is not None else np.zeros((nt, nf))
-            v = rng.standard_normal((N, nt, f.n_w))
-            filter_batch(f.Ad, f.Bw, f.Cd[0], f.Dw[0], np.ascontiguousarray(x0), v, out[:, c0:c1])
-        return
-    for i in range(T):  # generic random signal: one draw per trajectory from the shared generator
-        out[:, i] += term.sample(N, ts, rng)
+    pad = np.minimum(np.arange(nb * BLOCK), T - 1)
+    return np.ascontiguousarray(a[pad].reshape(nb, BLOCK, a.shape[1]).transpose(0, 2, 1))
 
 
-def _signal_matrix(sig: Any, N: int, ts: float, T: int, mode: str, seeds, which: int, name: str) -> np.ndarray:
-    """(N, 0) for none, (N, 1) shared, (N, T) per trajectory."""
+def _random_blocks(terms, N: int, ts: float, T: int, nb: int, seed: Any, threads: int) -> np.ndarray:
+    """Block-major realizations of the random ``terms`` for all trajectories (batch seeding).
+
+    Block ``b`` of term ``j`` is drawn from numba's Mersenne Twister seeded with
+    ``SeedSequence(seed).spawn(n_terms)[j].generate_state(nb)[b]`` (white noise
+    and shaping filters are generated and filtered in compiled, GIL-free code,
+    in parallel over blocks); other random signals draw from a numpy
+    Generator per block. The result does not depend on the number of threads.
+    """
+    from ._codegen import BLOCK
+    from ._kernels import shaped_noise_block, white_noise_block
+    from .signals import _sqrt_psd
+
+    out = np.zeros((nb, N, BLOCK))
+    if isinstance(seed, np.random.Generator):
+        seed = np.random.SeedSequence(int(seed.integers(0, 2**63)))
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    kids = ss.spawn(len(terms))
+    jobs = []
+    for t, kid in zip(terms, kids):
+        states = kid.generate_state(nb, np.uint32).astype(np.int64)
+        if isinstance(t, ShapedNoise):
+            f = t.discrete(ts)
+            L0 = np.ascontiguousarray(_sqrt_psd(f.Pss))
+            args = (f.Ad, np.ascontiguousarray(f.Bw), np.ascontiguousarray(f.Cd[0]), np.ascontiguousarray(f.Dw[0]),
+                    L0, t.start == "stationary")
+            jobs.append(("shaped", states, args, t))
+        elif isinstance(t, WhiteNoise):
+            jobs.append(("white", states, (t.std,), t))
+        else:
+            jobs.append(("generic", states, (), t))
+
+    def block(b):
+        ob = out[b]
+        for kind, states, args, t in jobs:
+            if kind == "shaped":
+                shaped_noise_block(int(states[b]), *args, ob)
+            elif kind == "white":
+                white_noise_block(int(states[b]), args[0], ob)
+            else:
+                rng = np.random.Generator(np.random.PCG64(int(states[b])))
+                for lane in range(BLOCK):
+                    ob[:, lane] += t.sample(N, ts, rng)
+
+    if threads > 1 and nb > 1:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=threads) as ex:
+            list(ex.map(block, range(nb)))
+    else:
+        for b in range(nb):
+            block(b)
+    return out
+
+
+def _signal_blocks(sig: Any, N: int, ts: float, T: int, nb: int, mode: str, seeds, which: int, name: str,
+                   threads: int) -> tuple[int, np.ndarray]:
+    """(kind, array): 0 none, 1 shared (N, 1), 2 block-major (nb, N, BLOCK)."""
     if sig is None:
-        return np.zeros((N, 0))
+        return 0, np.zeros((1, 1))
     if isinstance(sig, (list, tuple)) and sig and isinstance(sig[0], Disturbance):
         if len(sig) != T:
             raise DimensionError(f"{name}: give one Disturbance per trajectory ({T}); got {len(sig)}")
-        out = np.empty((N, T))
+        rows = np.empty((T, N))
         for i, s in enumerate(sig):
-            sd = None if mode == "batch" else _kid(seeds[i], which)
-            out[:, i] = s.sample(N, ts, seeds if mode == "batch" else sd)
-        return out
+            rows[i] = s.sample(N, ts, seeds if mode == "batch" else _kid(seeds[i], which))
+        return 2, _to_blocks(rows, T, nb)
     if not isinstance(sig, Disturbance):
-        return _time_major(sig, T, N, name)
+        arr = np.asarray(sig, float)
+        if arr.ndim == 2 and arr.shape == (T, N) and T > 1:
+            if not np.all(np.isfinite(arr)):
+                raise InputError(f"{name} must be finite")
+            return 2, _to_blocks(arr, T, nb)
+        a = _time_major(sig, T, N, name)
+        if a.shape[1] == 1:
+            return 1, a
+        return 2, _to_blocks(np.ascontiguousarray(a.T), T, nb)
     if not sig.random:
-        return np.ascontiguousarray(sig.sample(N, ts)[:, None])
+        return 1, np.ascontiguousarray(sig.sample(N, ts)[:, None])
     if mode == "per":
-        out = np.empty((N, T))
+        rows = np.empty((T, N))
         for i in range(T):
-            out[:, i] = sig.sample(N, ts, _kid(seeds[i], which))
-        return out
+            rows[i] = sig.sample(N, ts, _kid(seeds[i], which))
+        return 2, _to_blocks(rows, T, nb)
     terms = sig.terms if isinstance(sig, SumDisturbance) else (sig,)
     det = [t for t in terms if not t.random]
-    out = np.zeros((N, T))
+    rnd = [t for t in terms if t.random]
+    seed_w = seeds if isinstance(seeds, np.random.Generator) else np.random.SeedSequence(
+        entropy=(seeds.entropy if isinstance(seeds, np.random.SeedSequence) else seeds), spawn_key=(which,))
+    out = _random_blocks(rnd, N, ts, T, nb, seed_w, threads)
     if det:
-        out += sum(t.sample(N, ts) for t in det)[:, None]
-    for t in terms:
-        if t.random:
-            _batch_random(t, N, ts, T, seeds, out)
-    return out
+        out += sum(t.sample(N, ts) for t in det)[None, :, None]
+    return 2, out
 
 
 def _kid(seed: Any, which: int):
@@ -142,10 +189,6 @@ def _kid(seed: Any, which: int):
 
 def _run_blocks(kern, nb: int, args: tuple, threads: int | None) -> None:
     """Split the ``nb`` blocks of BLOCK trajectories over threads (the kernel is nogil)."""
-    if threads is None:
-        import numba
-
-        threads = int(numba.config.NUMBA_NUM_THREADS)
     threads = max(1, min(int(threads), nb))
     if threads == 1:
         kern(0, nb, *args)
@@ -192,9 +235,18 @@ def simulate_batch(
     the step order of :func:`simulate_obdvsc` and agrees with it to rounding.
 
     Seeds: ``seeds`` a sequence (one per trajectory) makes trajectory ``i``
-    identical to ``simulate_obdvsc(..., seed=seeds[i])``. ``seeds`` an int
-    (or Generator/None) draws every trajectory's noise from one generator in
-    blocks (much faster; a realization then depends on ``n_traj`` too).
+    identical to ``simulate_obdvsc(..., seed=seeds[i])`` (numpy PCG64 draws,
+    one trajectory at a time). ``seeds`` an int (or SeedSequence, Generator,
+    None) is *batch seeding*: white noise and shaping filters are drawn and
+    filtered in compiled code, in parallel, one numba Mersenne-Twister stream
+    per block of :data:`dvsc.simulate._codegen.BLOCK` trajectories seeded from
+    ``SeedSequence(seeds)``; bit-for-bit repeatable for the same
+    ``(seeds, n_traj, n_steps)`` and independent of the thread count, but
+    not the same numbers as the per-trajectory path.
+
+    Memory: ``record="outputs"`` holds 4 x n_traj x n_steps floats (1.3 GB
+    for 2e4 x 2e3) plus a copy when unblocking; use ``record="none"`` and the
+    in-kernel ``summary`` for large batches.
 
     ``record``: ``"none"`` keeps final states and the in-kernel ``summary``
     metrics only; ``"outputs"`` adds y, u, S_hat, d_hat (n_traj, n_steps);
@@ -241,10 +293,20 @@ def simulate_batch(
     flush = as_scalar(flush, "flush")
     k0 = int(np.ceil(as_scalar(metric_start, "metric_start") / ts - 1e-9))
 
+    from ._codegen import BLOCK
+
+    if threads is None:
+        import numba
+
+        threads = int(numba.config.NUMBA_NUM_THREADS)
+    BL = BLOCK
+    nb = (T + BL - 1) // BL
     mode, sd = _seeds(seeds, T)
-    d = _signal_matrix(disturbance, N, ts, T, mode, sd, 0, "disturbance")
-    v = _signal_matrix(sensor_noise, N, ts, T, mode, sd, 1, "sensor_noise")
+    d_kind, D = _signal_blocks(disturbance, N, ts, T, nb, mode, sd, 0, "disturbance", threads)
+    v_kind, V = _signal_blocks(sensor_noise, N, ts, T, nb, mode, sd, 1, "sensor_noise", threads)
     r = _time_major(setpoint, T, N, "setpoint")
+    r_kind = 0 if not np.any(r != 0) else (1 if r.shape[1] == 1 else 2)
+    Rm = _to_blocks(np.ascontiguousarray(r.T), T, nb) if r_kind == 2 else (r if r_kind == 1 else np.zeros((1, 1)))
     if reference is not None:
         if reference.A_ref.shape[0] != L.nc:
             raise DimensionError(f"reference model has {reference.A_ref.shape[0]} states; controller has {L.nc}")
@@ -253,33 +315,32 @@ def simulate_batch(
         xd_mode, Aref, Bref = 0, np.zeros((L.nc, L.nc)), np.zeros(L.nc)
     if loop == "error":
         xd_mode = 0
-        v = (v if v.shape[1] else np.zeros((N, 1))) - r
-        v = np.ascontiguousarray(v)
-    elif reference is None and np.any(r != 0):
+        if r_kind:
+            # the observer sees y + v - r
+            if v_kind == 2 or r_kind == 2:
+                Vb = V if v_kind == 2 else (np.broadcast_to(V[None, :, :], (nb, N, BL)) if v_kind == 1 else 0.0)
+                Rb = Rm if r_kind == 2 else np.broadcast_to(Rm[None, :, :], (nb, N, BL))
+                V, v_kind = np.ascontiguousarray(Vb - Rb), 2
+            else:
+                V, v_kind = np.ascontiguousarray((V if v_kind else 0.0) - Rm), 1
+    elif reference is None and r_kind:
         raise InputError("a nonzero setpoint needs a reference model (reference=) or loop='error'")
     x0a = _per_traj(x0, T, L.n, "x0")
     xi0a = _per_traj(xi0, T, L.m, "xi0")
     xd0a = _per_traj(xd0, T, L.nc, "xd0") if xd0 is not None else np.zeros((1, L.nc))
 
     rec = {"none": 0, "outputs": 1, "states": 2}[record]
-    from ._codegen import BLOCK, Structure, const_vector, get_kernel
+    from ._codegen import Structure, const_vector, get_kernel
 
     per_plant = Ap.shape[0] > 1
     cst, masks = const_vector(L, Aref, Bref, per_plant=per_plant)
-    kind = lambda a: 0 if a.shape[1] == 0 else (1 if a.shape[1] == 1 else 2)  # noqa: E731
-    r_kind = 0 if not np.any(r != 0) else (1 if r.shape[1] == 1 else 2)
-    S = Structure(n=L.n, m=L.m, nc=L.nc, per_plant=per_plant, xd_mode=xd_mode, d_kind=kind(d), v_kind=kind(v),
+    S = Structure(n=L.n, m=L.m, nc=L.nc, per_plant=per_plant, xd_mode=xd_mode, d_kind=d_kind, v_kind=v_kind,
                   r_kind=r_kind, sgn=bool(L.sgn), record=rec, single=False, nz=masks)
     kern = get_kernel(S)
-    BL = BLOCK
-    nb = (T + BL - 1) // BL
     pad = np.minimum(np.arange(nb * BL), T - 1)  # padded lanes repeat the last trajectory
 
     def blocks_rows(a):  # (T, rows) -> (nb, rows, BL)
         return np.ascontiguousarray(a[pad].reshape(nb, BL, -1).transpose(0, 2, 1))
-
-    def blocks_time(a):  # (N, T) -> (nb, N, BL)
-        return np.ascontiguousarray(a[:, pad].reshape(a.shape[0], nb, BL).transpose(1, 0, 2))
 
     nzr = L.n + L.m + L.nc + 7
     Zt = np.zeros((T, nzr))
@@ -290,10 +351,7 @@ def simulate_batch(
     Zt[:, -1] = -1.0
     Z = blocks_rows(Zt)
     PM = blocks_rows(np.concatenate([Ap.reshape(T, -1), Bp, Cp], axis=1)) if per_plant else np.zeros((1, 1, 1))
-    dummy = np.zeros((1, 1))
-    D = blocks_time(d) if kind(d) == 2 else (np.ascontiguousarray(d) if kind(d) == 1 else dummy)
-    V = blocks_time(v) if kind(v) == 2 else (np.ascontiguousarray(v) if kind(v) == 1 else dummy)
-    Rm = blocks_time(r) if r_kind == 2 else (np.ascontiguousarray(r) if r_kind == 1 else dummy)
+    Rm = np.ascontiguousarray(Rm)
     shp = (nb, N, BL) if rec >= 1 else (1, 1, 1)
     o_y, o_u, o_sh, o_dh = (np.empty(shp) for _ in range(4))
     if rec >= 2:
@@ -311,6 +369,7 @@ def simulate_batch(
 
     def unblock(a):  # (nb, N, BL) -> (T, N)
         return a.transpose(0, 2, 1).reshape(nb * BL, a.shape[1])[:T]
+
     badt = np.flatnonzero(status >= 0)
     if badt.size:
         t = int(badt[0])
@@ -329,7 +388,8 @@ def simulate_batch(
     kw: dict = {}
     if rec >= 1:
         kw.update(y=unblock(o_y), u=unblock(o_u), s_hat=unblock(o_sh), d_hat=unblock(o_dh),
-                  d=(np.broadcast_to(d, (N, T)).T if d.shape[1] else None), r=np.broadcast_to(r, (N, T)).T)
+                  d=(unblock(D) if d_kind == 2 else (np.broadcast_to(D, (N, T)).T if d_kind == 1 else None)),
+                  r=np.broadcast_to(r, (N, T)).T)
     if rec >= 2:
         ox = o_x.transpose(0, 3, 1, 2).reshape(nb * BL, N + 1, L.n + L.m)[:T]
         kw.update(x=ox[:, :, :L.n], xi=ox[:, :, L.n:])

@@ -29,7 +29,7 @@ from .._validate import as_positive, as_scalar, as_vector
 from ..errors import DimensionError, InputError, SimulationError
 from .loop import DvscController, Observer, Plant, as_plant
 from .results import SimulationResult
-from .signals import Disturbance, Samples, as_generator
+from .signals import Disturbance
 from .trajectory import ReferenceModel
 
 __all__ = ["simulate_obdvsc", "prepare_loop", "LoopArrays", "DEFAULT_FLUSH"]

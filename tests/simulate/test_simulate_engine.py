@@ -1,0 +1,376 @@
+"""Closed-loop engine (issue 5): reference loop vs compiled kernels, observers, disturbances, metrics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dvsc.errors import InputError, SimulationError
+from dvsc.lti import left_eigenvector, place
+from dvsc.simulate import (
+    Bias,
+    DvscController,
+    Observer,
+    Samples,
+    ShapedNoise,
+    Sinusoids,
+    WhiteNoise,
+    listing_trajectory_den,
+    reference_model,
+    sampled_data_response,
+    simulate_batch,
+    simulate_obdvsc,
+)
+
+TS = 0.01
+
+
+def _toy(alpha=0.5):
+    """Discrete double integrator (ts = 0.01) with a placement hyperplane and observers."""
+    A = np.array([[1.0, TS], [0.0, 1.0]])
+    B = np.array([[TS**2 / 2], [TS]])
+    C = np.array([[1.0, 0.0]])
+    F = place(A, B, [alpha, 0.8]).F
+    G = left_eigenvector(A - B @ F, alpha, B=B)
+    phi = 0.05
+    K = phi * (1 - alpha)
+    H = place(A.T, C.T, [0.6, 0.65]).F.T
+    return A, B, C, G, K, phi, H
+
+
+def _close(a, b, rtol=1e-12):
+    a, b = np.asarray(a), np.asarray(b)
+    scale = max(np.max(np.abs(a)), 1e-300)
+    return np.max(np.abs(a - b)) <= rtol * scale
+
+
+def _bias_observer(A, B, C, poles=(0.5, 0.55, 0.6)):
+    Aa = np.block([[A, B], [np.zeros((1, 2)), np.ones((1, 1))]])
+    Ca = np.hstack([C, [[0.0]]])
+    H = place(Aa.T, Ca.T, list(poles)).F.T
+    return Observer.bias(A, B, C, H)
+
+
+def test_kernel_equals_reference_loop_with_everything_on():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = _bias_observer(A, B, C)
+    Ap = A.copy()
+    Ap[0, 1] *= 1.05  # model mismatch in the simulated plant
+    ref = reference_model(A, B, C, [1.0, 60.0, 900.0], TS)
+    dist = Bias(0.3) + Sinusoids((0.2,), (3.0,)) + WhiteNoise(0.05)
+    kw = dict(n_steps=400, ts=TS, reference=ref, setpoint=1.0, disturbance=dist, sensor_noise=WhiteNoise(1e-3),
+              x0=[0.2, -0.1], xi0=[0.0, 0.1, 0.0], seed=11)
+    r1 = simulate_obdvsc((Ap, B, C), obs, ctl, method="reference", **kw)
+    r2 = simulate_obdvsc((Ap, B, C), obs, ctl, method="kernel", **kw)
+    assert r1.excursions(), "scenario should leave the boundary layer"
+    for k in ("y", "y_meas", "u", "u_c", "d_hat", "s_hat", "s", "x", "xi", "x_d"):
+        assert _close(getattr(r1, k), getattr(r2, k)), k
+
+
+def test_batch_equals_step_by_step_per_trajectory():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = _bias_observer(A, B, C)
+    T = 70  # not a multiple of the block size
+    rng = np.random.default_rng(3)
+    plants = []
+    for _ in range(T):
+        Ap = A.copy()
+        Ap[0, 1] *= 1 + 0.1 * rng.uniform(-1, 1)
+        plants.append((Ap, B * (1 + 0.1 * rng.uniform(-1, 1)), C))
+    x0 = rng.normal(size=(T, 2)) * 0.3
+    seeds = list(range(100, 100 + T))
+    dist = Bias(0.1) + ShapedNoise((np.array([[-20.0]]), np.array([[20.0]]), np.array([[1.0]]), 0.0), rms=0.05)
+    ref = reference_model(A, B, C, [1.0, 60.0, 900.0], TS)
+    sp = rng.uniform(-1, 1, size=T)
+    br = simulate_batch(plants, obs, ctl, n_steps=300, ts=TS, x0=x0, seeds=seeds, disturbance=dist,
+                        reference=ref, setpoint=sp, record="states")
+    for i in (0, 37, 63, 69):
+        r = simulate_obdvsc(plants[i], obs, ctl, n_steps=300, ts=TS, x0=x0[i], seed=seeds[i], disturbance=dist,
+                            reference=ref, setpoint=sp[i], method="reference")
+        assert _close(br.y[i], r.y) and _close(br.u[i], r.u) and _close(br.s_hat[i], r.s_hat)
+        assert _close(br.x[i], r.x) and _close(br.xi[i], r.xi) and _close(br.d_hat[i], r.d_hat)
+        assert br.summary["rms"][i] == pytest.approx(r.rms(), rel=1e-10)
+        assert br.summary["peak_u"][i] == pytest.approx(r.peak_u(), rel=1e-12)
+        assert br.summary["fraction_outside"][i] == pytest.approx(r.fraction_outside(), abs=1e-12)
+        assert br.summary["reaching_violations"][i] == r.reaching_violations().size
+    assert np.array_equal(br.x_final, br.x[:, -1])
+
+
+def test_batch_error_loop_and_record_none_agree():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    a = simulate_batch((A, B, C), obs, ctl, n_steps=200, ts=TS, n_traj=9, setpoint=np.linspace(0, 1, 9),
+                       loop="error", record="outputs", metric_start=0.5)
+    b = simulate_batch((A, B, C), obs, ctl, n_steps=200, ts=TS, n_traj=9, setpoint=np.linspace(0, 1, 9),
+                       loop="error", record="none", metric_start=0.5)
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=200, ts=TS, setpoint=0.5, loop="error")
+    assert _close(a.y[4], r.y)
+    assert np.array_equal(a.x_final, b.x_final)
+    assert b.summary["rms"][4] == pytest.approx(r.rms(start=0.5), rel=1e-10)
+
+
+def test_inside_boundary_layer_equals_linear_state_feedback():
+    """Eq. (4.2): with x_d = 0 and |S_hat| <= phi the law is u = -F x_hat."""
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    x0 = np.array([0.01, 0.0])
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=300, ts=TS, x0=x0)
+    assert r.inside.all()
+    F = ctl.F
+    x, xh = x0.copy(), np.zeros(2)
+    us = []
+    for _ in range(300):
+        u = float(-F @ xh)
+        y = float(C[0] @ x)
+        us.append(u)
+        x = A @ x + B[:, 0] * u
+        xh = A @ xh + B[:, 0] * u + H[:, 0] * (y - float(C[0] @ xh))
+    assert np.allclose(r.u, us, rtol=1e-11, atol=1e-14 * np.max(np.abs(us)))
+    assert np.allclose(ctl.F, G @ (A - (1 - K / phi) * np.eye(2)) / (G @ B).item(), rtol=1e-14)
+
+
+def test_bias_estimator_converges_to_constant_input_bias():
+    """Eqs. (2.26-2.28): d(k+1) = d(k) is estimated exactly in steady state."""
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = _bias_observer(A, B, C)
+    for ff in (True, False):
+        r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=600, ts=TS, disturbance=Bias(0.37), feedforward=ff)
+        assert r.d_hat[-1] == pytest.approx(0.37, rel=1e-9)
+        assert abs(r.d_hat[5] - 0.37) > 0.01  # it converged, it did not start there
+    assert abs(r.y[-1]) > 1e-6  # without feedforward the bias leaves an offset
+    r_ff = simulate_obdvsc((A, B, C), obs, ctl, n_steps=600, ts=TS, disturbance=Bias(0.37), feedforward=True)
+    assert abs(r_ff.y[-1]) < 1e-9  # with feedforward it is cancelled
+
+
+def test_disturbance_state_observer_tracks_its_own_model():
+    """Eqs. (2.29-2.32): a disturbance from the observer's own (Ads, Cds) model is tracked exactly."""
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    w = 2 * np.pi * 2.0 * TS
+    Ads = np.array([[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]])  # 2 Hz oscillator
+    Cds = np.array([[1.0, 0.0]])
+    Aa = np.block([[A, B @ Cds], [np.zeros((2, 2)), Ads]])
+    Ca = np.hstack([C, np.zeros((1, 2))])
+    Hd = place(Aa.T, Ca.T, [0.5, 0.52, 0.54, 0.56]).F.T
+    obs = Observer.disturbance_state(A, B, C, Ads, Cds, Hd)
+    xs = np.array([0.3, 0.1])
+    d = []
+    for _ in range(800):
+        d.append((Cds @ xs).item())
+        xs = Ads @ xs
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=800, ts=TS, disturbance=Samples(d))
+    err = np.abs(r.d_hat - r.d)
+    assert err[:20].max() > 0.05
+    assert err[-200:].max() < 1e-9 * np.max(np.abs(d))
+    assert np.max(np.abs(r.y[-200:])) < 1e-9  # feedforward cancels it
+
+
+def test_sampled_data_matches_discrete_at_samples_and_is_exact_between():
+    from dvsc.lti import c2d
+
+    Ac = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    Bc = np.array([[0.0], [4.0]])
+    Cc = np.array([[1.0, 0.0]])
+    Ad, Bd = c2d(Ac, Bc, TS)
+    F = place(Ad, Bd, [0.5, 0.9]).F
+    G = left_eigenvector(Ad - Bd @ F, 0.5, B=Bd)
+    ctl = DvscController(Ad, Bd, G, 0.05 * 0.5, 0.05)
+    H = place(Ad.T, Cc.T, [0.6, 0.65]).F.T
+    obs = Observer.plant(Ad, Bd, Cc, H)
+    kw = dict(ts=TS, n_steps=200, x0=[0.5, 0.0], disturbance=Sinusoids((0.3,), (5.0,)))
+    sd = sampled_data_response((Ac, Bc, Cc), obs, ctl, n_sub=8, **kw)
+    dr = simulate_obdvsc((Ad, Bd, Cc), obs, ctl, **kw)
+    assert np.array_equal(sd.y_fine[::8], dr.y)
+    # the last sub-step propagated by h lands on the next sample (exact ZOH matrices, no integration)
+    Ah, Bh = c2d(Ac, Bc, TS / 8)
+    X = sd.x_fine.reshape(200, 8, 2)
+    w = dr.u + dr.d
+    nxt = X[:, -1] @ Ah.T + w[:, None] * Bh[:, 0]
+    assert _close(nxt, dr.x[1:], rtol=1e-12)
+    assert sd.intersample_ripple() > 0
+
+
+def test_seeds_are_bit_for_bit_repeatable():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    dist = ShapedNoise((np.array([[-30.0]]), np.array([[30.0]]), np.array([[1.0]]), 0.0), rms=0.1) + Bias(0.05)
+    runs = [simulate_obdvsc((A, B, C), obs, ctl, n_steps=300, ts=TS, disturbance=dist,
+                            sensor_noise=WhiteNoise(1e-3), seed=s) for s in (7, 7, 8)]
+    assert np.array_equal(runs[0].y, runs[1].y) and np.array_equal(runs[0].d, runs[1].d)
+    assert not np.array_equal(runs[0].d, runs[2].d)
+    b1 = simulate_batch((A, B, C), obs, ctl, n_steps=300, ts=TS, n_traj=20, disturbance=dist, seeds=5)
+    b2 = simulate_batch((A, B, C), obs, ctl, n_steps=300, ts=TS, n_traj=20, disturbance=dist, seeds=5)
+    assert np.array_equal(b1.y, b2.y)
+    assert not np.array_equal(b1.y[0], b1.y[1])
+    assert np.array_equal(ShapedNoise(dist.terms[0].system, rms=0.1, seed=3).sample(50, TS),
+                          ShapedNoise(dist.terms[0].system, rms=0.1, seed=3).sample(50, TS))
+
+
+def test_non_finite_state_stops_with_trajectory_and_step():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    Abad = np.array([[3.0, 0.0], [0.0, 1.0]])  # unstable simulated plant
+    with pytest.raises(SimulationError, match=r"trajectory 0 at step \d+"):
+        simulate_obdvsc((Abad, B, C), obs, ctl, n_steps=2000, ts=TS, x0=[1.0, 0.0])
+    with pytest.raises(SimulationError, match=r"trajectory 0 at step \d+"):
+        simulate_obdvsc((Abad, B, C), obs, ctl, n_steps=2000, ts=TS, x0=[1.0, 0.0], method="reference")
+    plants = [(A, B, C)] * 5 + [(Abad, B, C)] + [(A, B, C)] * 4
+    with pytest.raises(SimulationError, match=r"trajectory 5 at step (\d+)") as ei:
+        simulate_batch(plants, obs, ctl, n_steps=2000, ts=TS, x0=[1.0, 0.0])
+    step = int(str(ei.value).split("step ")[1].split()[0])
+    try:
+        simulate_obdvsc((Abad, B, C), obs, ctl, n_steps=2000, ts=TS, x0=[1.0, 0.0])
+    except SimulationError as e:
+        assert f"step {step}" in str(e)
+
+
+def test_flush_removes_subnormals_in_regulation():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    on = simulate_obdvsc((A, B, C), obs, ctl, n_steps=8000, ts=TS, x0=[0.01, 0.0], record_states=False)
+    off = simulate_obdvsc((A, B, C), obs, ctl, n_steps=8000, ts=TS, x0=[0.01, 0.0], record_states=False, flush=0.0)
+    assert np.all(on.info["x_final"] == 0.0) and np.all(on.info["xi_final"] == 0.0)
+    tiny = np.abs(np.concatenate([off.info["x_final"], off.info["xi_final"]]))
+    # without the flush, 8000 steps later the loop is still stuck in subnormal numbers
+    assert np.any((tiny > 0) & (tiny < np.finfo(float).tiny)) and np.all(tiny < np.finfo(float).tiny)
+
+
+def test_power_of_two_state_scaling_changes_no_bits():
+    """Why the kernel does not rescale: an exact diagonal 2^k similarity gives bit-identical scaled results."""
+    A, B, C, G, K, phi, H = _toy()
+    t = np.array([2.0**-30, 2.0**20])  # x = T x_s
+    Ti = 1 / t
+    As, Bs, Cs = A * Ti[:, None] * t[None, :], B * Ti[:, None], C * t[None, :]
+    ctl = DvscController(A, B, G, K, phi)
+    ctls = DvscController(As, Bs, G * t, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    obss = Observer.plant(As, Bs, Cs, H * Ti[:, None])
+    x0 = np.array([0.3, -0.2])
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=300, ts=TS, x0=x0)
+    rs = simulate_obdvsc((As, Bs, Cs), obss, ctls, n_steps=300, ts=TS, x0=x0 * Ti)
+    assert np.array_equal(r.y, rs.y) and np.array_equal(r.u, rs.u)
+    assert np.array_equal(r.x, rs.x * t[None, :])
+
+
+def test_reference_model_tracks_setpoint_and_listing_polynomial():
+    A, B, C, *_ = _toy()
+    den = listing_trajectory_den(0.4)
+    wn = 4000 / (0.96 * 0.4)
+    assert np.roots(den)[np.argmax(np.abs(np.roots(den)))].real == pytest.approx(-10 * wn * 0.96, rel=1e-6)
+    ref = reference_model(A, B, C, [1.0, 60.0, 900.0], TS)
+    xd = ref.generate(2.0, 400)
+    assert float(C[0] @ xd[-1]) == pytest.approx(2.0, rel=1e-10)
+    assert np.allclose(np.sort(np.abs(np.linalg.eigvals(ref.A_ref))), np.sort(np.abs(np.exp(np.roots([1, 60, 900]) * TS))))
+    assert ref.p_ref == pytest.approx((C @ np.linalg.solve(np.eye(2) - A + B @ ref.F_d, B)).item(), rel=1e-14)
+
+
+def test_shaped_noise_rms_and_discretization_methods():
+    sysf = (np.array([[0.0, 1.0], [-(2 * np.pi * 5) ** 2, -2 * 0.3 * 2 * np.pi * 5]]), np.array([[0.0], [1.0]]),
+            np.array([[(2 * np.pi * 5) ** 2, 0.0]]), 0.0)
+    for method in ("exact", "zoh"):
+        sn = ShapedNoise(sysf, rms=0.2, method=method)
+        assert sn.discrete(TS).stationary_rms() == pytest.approx(0.2, rel=1e-12)
+        d = sn.sample(200_000, TS, seed=1)
+        assert np.sqrt(np.mean(d * d)) == pytest.approx(0.2, rel=0.05)
+    # with a given intensity both methods agree at low frequency: same stationary variance for ts << 1/f
+    e = ShapedNoise(sysf, intensity=1.0, method="exact").discrete(1e-4).stationary_rms()
+    z = ShapedNoise(sysf, intensity=1.0, method="zoh").discrete(1e-4).stationary_rms()
+    assert e == pytest.approx(z, rel=0.02)
+
+
+def test_metrics_on_a_known_response():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=500, ts=TS, setpoint=1.0, loop="error", tpi=100.0)
+    e = r.y - 1.0
+    assert r.rms() == pytest.approx(np.sqrt(np.mean(e**2)))
+    assert r.three_sigma(start=1.0) == pytest.approx(3 * np.std(e[100:]))
+    assert r.off_track_percent(start=2.0) == pytest.approx(100 * np.max(np.abs(e[200:])) * 100.0)
+    ts2 = r.settling_time()
+    k = round(ts2 / TS)
+    assert np.all(np.abs(e[k:]) <= 0.02) and np.abs(e[k - 1]) > 0.02
+    assert r.peak_u() == pytest.approx(np.max(np.abs(r.u)))
+    assert 0.0 < r.fraction_outside() < 1.0
+    ex = r.excursions()
+    assert ex and ex[0][0] == np.flatnonzero(~r.inside)[0]
+    viol = r.reaching_violations()
+    a = np.abs(r.s_hat)
+    assert all(a[k] > phi and a[k + 1] >= a[k] for k in viol)
+    assert r.reaching_condition_held() == (viol.size == 0)
+    import json
+
+    json_ready = json.loads(json.dumps(r.to_dict()))
+    assert json_ready["metrics"]["settling_time"] == pytest.approx(ts2)
+    assert len(json_ready["y"]) == 500
+
+
+def test_input_errors_name_the_argument():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    with pytest.raises(InputError, match="setpoint"):
+        simulate_obdvsc((A, B, C), obs, ctl, n_steps=10, ts=TS, setpoint=1.0)  # no reference model
+    with pytest.raises(InputError, match="n_steps"):
+        simulate_obdvsc((A, B, C), obs, ctl, n_steps=0, ts=TS)
+    with pytest.raises(InputError, match="ShapedNoise"):
+        ShapedNoise((A, B, C, 0.0))
+    with pytest.raises(InputError, match="plant B"):
+        simulate_obdvsc((A, np.ones(3), C), obs, ctl, n_steps=10, ts=TS)
+
+
+def test_plot_draws_three_panels():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=50, ts=TS, x0=[0.5, 0], tpi=100.0)
+    fig = r.plot()
+    assert len(fig.axes) == 3
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.sampled_from([2, 3]), seed=st.integers(0, 2**31 - 1), sgn=st.booleans(), ff=st.booleans())
+def test_property_kernels_equal_reference_on_random_loops(n, seed, sgn, ff):
+    """Random loops (any stability): compiled single and batched kernels equal the numpy loop."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n))
+    A *= 0.95 / max(np.max(np.abs(np.linalg.eigvals(A))), 1e-3)
+    B = rng.normal(size=(n, 1))
+    C = rng.normal(size=(1, n))
+    G = rng.normal(size=n)
+    if abs(G @ B[:, 0]) < 0.1:
+        G = G + np.sign(G @ B[:, 0] or 1.0) * B[:, 0]
+    phi = 0.1
+    ctl = DvscController(A, B, G, phi * 0.5, phi, "sgn" if sgn else "sat")
+    obs = Observer.bias(A, B, C, 0.1 * rng.normal(size=n + 1))
+    kw = dict(n_steps=60, ts=TS, x0=rng.normal(size=n), disturbance=Samples(rng.normal(size=60)),
+              sensor_noise=Samples(0.01 * rng.normal(size=60)), feedforward=ff)
+    try:
+        r1 = simulate_obdvsc((A, B, C), obs, ctl, method="reference", **kw)
+    except SimulationError:
+        return
+    if not np.all(np.abs(r1.x) < 1e100):
+        return
+    r2 = simulate_obdvsc((A, B, C), obs, ctl, **kw)
+    bt = simulate_batch((A, B, C), obs, ctl, n_steps=60, ts=TS, x0=kw["x0"], n_traj=3,
+                        disturbance=np.tile(kw["disturbance"].values, (3, 1)),
+                        sensor_noise=np.tile(kw["sensor_noise"].values, (3, 1)), feedforward=ff)
+    # sat/sgn switching can amplify a rounding difference only where S_hat sits on a switching point
+    for k in ("y", "u", "s_hat", "x", "xi"):
+        assert _close(getattr(r1, k), getattr(r2, k), rtol=1e-9), k
+    assert _close(r1.y, bt.y[2], rtol=1e-9) and _close(r1.u, bt.u[1], rtol=1e-9)
