@@ -84,3 +84,27 @@ def test_failure_while_writing_figures_leaves_previous_result_intact(tmp_path, m
     assert res.exit_code == 1 and "disk full" in res.output
     assert {p.name: p.read_bytes() for p in (out / "section-2.1").iterdir()} == before
     assert sorted(p.name for p in out.iterdir()) == ["index.html", "section-2.1"]  # no partial dirs
+
+
+def test_ctrl_c_in_the_real_command_leaves_nothing_half_written(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import time
+
+    from reproduce_helpers import ROOT, dvsc_command
+
+    out = tmp_path / "o"
+    p = subprocess.Popen([*dvsc_command(), "reproduce", "example-3.1", "--out", str(out), "-q"], cwd=ROOT,
+                         stderr=subprocess.PIPE, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
+    time.sleep(4.0)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=300)[1]
+    names = sorted(q.name for q in out.iterdir()) if out.exists() else []
+    assert not [n for n in names if n.startswith(".")], names  # no temporary directories
+    if p.returncode == 130:
+        assert err.strip().splitlines()[-1] == "dvsc reproduce: interrupted; nothing half-written was left behind"
+        assert "example-3.1" not in names
+    else:  # finished before the signal arrived: then it is complete
+        assert p.returncode == 0, err
+        assert len(list((out / "example-3.1").glob("figure-*.png"))) == 8

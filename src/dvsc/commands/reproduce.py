@@ -71,6 +71,57 @@ class _QuietProgress:
         yield
 
 
+class _InterruptGuard:
+    """Make Ctrl-C reliable.
+
+    Python drops a ``KeyboardInterrupt`` raised while it runs a weakref
+    callback or ``__del__`` (matplotlib has many), so a plain handler can be
+    swallowed. This SIGINT handler also sets a flag, and every progress step
+    re-raises at its start and end while the flag is set - in particular
+    before an example directory is renamed into place.
+    """
+
+    def __init__(self) -> None:
+        self.interrupted = False
+        self._old = None
+
+    def _handler(self, signum, frame):
+        self.interrupted = True
+        raise KeyboardInterrupt
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+            self._old = None
+
+    def check(self) -> None:
+        if self.interrupted:
+            raise KeyboardInterrupt
+
+    def wrap(self, progress):
+        guard = self
+
+        class _Checked:
+            @contextmanager
+            def step(self, text: str) -> Iterator[None]:
+                guard.check()
+                with progress.step(text):
+                    yield
+                guard.check()
+
+        return _Checked()
+
+
 def _one_line(exc: BaseException) -> str:
     msg = str(exc).strip().splitlines()
     head = msg[0] if msg else ""
@@ -98,9 +149,11 @@ def reproduce(
 
     console = Console(stderr=True, highlight=False)
     started = time.perf_counter()
+    guard = _InterruptGuard()
     try:
-        with (_QuietProgress() if quiet else _RichProgress(console)) as progress:
-            reports = run(target.value, out, progress=progress)
+        with guard, (_QuietProgress() if quiet else _RichProgress(console)) as progress:
+            reports = run(target.value, out, progress=guard.wrap(progress))
+            guard.check()
     except KeyboardInterrupt:
         sys.stderr.write("dvsc reproduce: interrupted; nothing half-written was left behind\n")
         raise typer.Exit(code=130)

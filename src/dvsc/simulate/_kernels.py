@@ -1,31 +1,25 @@
-"""Compiled (numba) loops: the single-trajectory kernel and the batched, parallel one.
+"""Compiled helpers: shaping-filter loops and the single-trajectory driver.
 
-Both follow the step order documented in :mod:`dvsc.simulate.closed_loop`
-exactly; the numpy reference loop there is the specification they are
-tested against (relative agreement ~1e-15, bound 1e-12).
+The closed-loop kernels themselves are generated per loop structure by
+:mod:`dvsc.simulate._codegen` (fully unrolled; the batched one vectorised
+across blocks of trajectories). Both follow the step order documented in
+:mod:`dvsc.simulate.closed_loop`; the numpy reference loop there is the
+specification they are tested against (agreement ~1e-15 relative; FMA
+contraction is allowed, so the last bit can differ from numpy).
 
-Batched layout: trajectories are processed in blocks of ``W`` (=8) lanes;
-every block keeps its states as ``[state, lane]`` arrays and every
-arithmetic statement is a loop over the lanes, which LLVM turns into SIMD
-(AVX2/AVX-512) instructions. Blocks run in parallel (``prange``). Inputs
-that vary with time are time-major (``[k, trajectory]``), so each step reads
-and writes contiguous lanes.
-
-Scaling: the Chapter 5 plant has B entries from 4e-5 to 1.5e10. A diagonal
+Scaling: the Chapter 5 plant has B entries from 4e-4 to 1.5e11. A diagonal
 power-of-two state scaling changes no rounding in a matrix-vector product
-(every product and partial sum is scaled by the same power of two), so it
-cannot improve accuracy here; its only possible effect is on where
-subnormals start, and the flush threshold (see ``closed_loop``) removes
-those. The kernel therefore runs in the caller's coordinates, and results
-equal the reference loop's to rounding.
+(every product and partial sum is scaled by the same power of two; tested
+bit for bit in ``tests/simulate``), so it cannot improve accuracy here; its
+only possible effect is on where subnormals start, and the flush threshold
+(see ``closed_loop``) removes those. The kernels therefore run in the
+caller's coordinates.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
-
-W = 8  # lanes per block
 
 _INF = np.inf
 
