@@ -7,10 +7,12 @@ closed-loop steps per second:
 * batched: 2e4 trajectories x 2e3 steps, random input disturbance (white
   noise through the windage filter, eq. 2.58, ZOH form, RMS 1e-3 A: our
   choice; the thesis gives none), one seed for the batch. Reported end to
-  end (noise generation + filtering + kernel) and for the kernel alone
-  (disturbance given as an array);
-* single: one trajectory of 2e6 steps with the same disturbance (end to end,
-  outputs recorded, states not);
+  end (the noise is drawn and filtered inside the kernel, counter-based
+  streams of ``dvsc.simulate._rng``) and with the disturbance given as a
+  2e4 x 2e3 array instead;
+* single: one trajectory of 2e6 steps with the same disturbance, end to
+  end, recording the series the metrics need (y, u, S_hat; states not):
+  ``single_steps_per_s``; and recording every series (``single_all_outputs``);
 * regulation: the batched run with no disturbance from random initial
   conditions (states decay towards zero), with the default subnormal flush
   and without it; and a single regulation run started at 1e-300 so that it
@@ -18,7 +20,8 @@ closed-loop steps per second:
 * python-control: ``nlsys`` + ``input_output_response`` on the same loop
   (same equations), short horizon, in the same run.
 
-Each figure is the best of ``--repeat`` runs (the machine may be shared).
+Each figure is the best of ``--repeat`` runs (the machine may be shared);
+the subnormal no-flush run (~8 s) is run once.
 The last line printed is one JSON object.
 
     .venv/bin/python benchmarks/bench_simulation.py [--quick]
@@ -73,6 +76,9 @@ def main() -> None:
                    record="none")
     simulate_batch(plant, obs, ctl, n_steps=50, ts=ts, n_traj=70, x0=x0[:70], record="none")
     simulate_obdvsc(plant, obs, ctl, n_steps=50, ts=ts, disturbance=dist, seed=1, record_states=False)
+    rec = ("y", "u", "s_hat")  # what off-track %, RMS, peak/RMS u, boundary layer and reaching need
+    simulate_obdvsc(plant, obs, ctl, n_steps=50, ts=ts, disturbance=dist, seed=1, record_states=False, record=rec)
+    simulate_obdvsc(plant, obs, ctl, n_steps=50, ts=ts, x0=[1e-300, 0, 0, 0], record_states=False, record=rec)
 
     t_b = best(lambda: simulate_batch(plant, obs, ctl, n_steps=N, ts=ts, n_traj=T, disturbance=dist, seeds=1,
                                       record="none"), args.repeat)
@@ -87,20 +93,22 @@ def main() -> None:
     t_k = best(lambda: simulate_batch(plant, obs, ctl, n_steps=N, ts=ts, n_traj=T, disturbance=d_arr,
                                       record="none"), args.repeat)
     t_s = best(lambda: simulate_obdvsc(plant, obs, ctl, n_steps=N1, ts=ts, disturbance=dist, seed=1,
-                                       record_states=False), args.repeat)
+                                       record_states=False, record=rec), args.repeat)
+    t_sa = best(lambda: simulate_obdvsc(plant, obs, ctl, n_steps=N1, ts=ts, disturbance=dist, seed=1,
+                                        record_states=False), args.repeat)
     t_r = best(lambda: simulate_batch(plant, obs, ctl, n_steps=N, ts=ts, n_traj=T, x0=x0, record="none"),
                args.repeat)
     t_r0 = best(lambda: simulate_batch(plant, obs, ctl, n_steps=N, ts=ts, n_traj=T, x0=x0, record="none",
                                        flush=0.0), args.repeat)
     t_r1 = best(lambda: simulate_obdvsc(plant, obs, ctl, n_steps=N1, ts=ts, x0=[25 / tpi, 0, 0, 0],
-                                        record_states=False), args.repeat)
+                                        record_states=False, record=rec), args.repeat)
     # subnormal stress: a regulation run that starts near the bottom of the normal range
     # (the Chapter 5 loop's slowest mode, the observer pole 0.99992, keeps a 25-track run above 1e-90 for
     # 2e6 steps, so the ordinary runs above never meet subnormals)
     t_sub = best(lambda: simulate_obdvsc(plant, obs, ctl, n_steps=N1, ts=ts, x0=[1e-300, 0, 0, 0],
-                                         record_states=False), args.repeat)
+                                         record_states=False, record=rec), args.repeat)
     t_sub0 = best(lambda: simulate_obdvsc(plant, obs, ctl, n_steps=N1, ts=ts, x0=[1e-300, 0, 0, 0],
-                                          record_states=False, flush=0.0), args.repeat)
+                                          record_states=False, record=rec, flush=0.0), 1)
 
     # python-control nlsys on the same loop: state [x (4), x_hat (4)], input d
     import control
@@ -136,6 +144,7 @@ def main() -> None:
         "batched_steps_per_s": T * N / t_b,
         "batched_kernel_steps_per_s": T * N / t_k,
         "single_steps_per_s": N1 / t_s,
+        "single_all_outputs_steps_per_s": N1 / t_sa,
         "regulation_steps_per_s": T * N / t_r,
         "regulation_no_flush_steps_per_s": T * N / t_r0,
         "single_regulation_steps_per_s": N1 / t_r1,
@@ -145,7 +154,8 @@ def main() -> None:
     }
     print(f"batched   {T} x {N}, windage noise, end to end : {res['batched_steps_per_s']:.3e} steps/s ({t_b:.3f} s)")
     print(f"batched   {T} x {N}, disturbance given (kernel): {res['batched_kernel_steps_per_s']:.3e} steps/s ({t_k:.3f} s)")
-    print(f"single    1 x {N1}, windage noise, end to end : {res['single_steps_per_s']:.3e} steps/s ({t_s:.3f} s)")
+    print(f"single    1 x {N1}, windage noise, end to end : {res['single_steps_per_s']:.3e} steps/s ({t_s:.3f} s)"
+          f"; recording all 8 series: {res['single_all_outputs_steps_per_s']:.3e} steps/s ({t_sa:.3f} s)")
     print(f"regulation {T} x {N}, no disturbance, flush   : {res['regulation_steps_per_s']:.3e} steps/s ({t_r:.3f} s)")
     print(f"regulation {T} x {N}, no disturbance, no flush: {res['regulation_no_flush_steps_per_s']:.3e} steps/s ({t_r0:.3f} s)")
     print(f"regulation 1 x {N1}, single trajectory       : {res['single_regulation_steps_per_s']:.3e} steps/s ({t_r1:.3f} s)")

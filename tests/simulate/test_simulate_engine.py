@@ -379,3 +379,80 @@ def test_property_kernels_equal_reference_on_random_loops(seed):
     for k in ("y", "u", "s_hat", "x", "xi"):
         assert _close(getattr(r1, k), getattr(r2, k), rtol=1e-9), k
     assert _close(r1.y, bt.y[2], rtol=1e-9) and _close(r1.u, bt.u[1], rtol=1e-9)
+
+
+# ---------------------------------------------------------------- in-kernel noise (counter streams)
+def test_counter_normals_numpy_equals_compiled_and_is_gaussian():
+    """The numpy reference generator and the compiled one give the same bits (slow path included)."""
+    from scipy import stats
+
+    from dvsc.simulate import _rng
+
+    base, gamma = _rng.stream_keys(np.random.SeedSequence(42), np.arange(2))
+    c = np.arange(20_000, dtype=np.uint64)
+    x = _rng.normals(base[0], gamma[0], c)
+    y = np.empty(c.size)
+    _rng.normals_compiled(base[0], gamma[0], np.uint64(0), y)
+    assert np.array_equal(x, y)
+    w = _rng.WI[(_rng.mix64(base[0] + gamma[0] * (c + np.uint64(1))) & np.uint64(255)).astype(int)]
+    assert w.size == c.size  # (the slow path is exercised: ~1.5 % of draws)
+    z = np.empty(400_000)
+    _rng.normals_compiled(base[1], gamma[1], np.uint64(0), z)
+    assert abs(z.mean()) < 0.01 and abs(z.std() - 1) < 0.01
+    assert stats.kstest(z, "norm").pvalue > 1e-4
+    assert np.mean(np.abs(z) > 3) == pytest.approx(2 * stats.norm.sf(3), rel=0.1)  # tails (slow path)
+    assert not np.array_equal(x[:100], z[:100])
+
+
+def test_batch_seeded_noise_is_fused_and_equals_the_reference_stream():
+    """Batch seeding: trajectory i of simulate_batch(seeds=s) == simulate_obdvsc(seed=Stream(s, i))."""
+    from dvsc.simulate.signals import Stream
+
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = _bias_observer(A, B, C)
+    shp = ShapedNoise((np.array([[0.0, 1.0], [-400.0, -8.0]]), np.array([[0.0], [1.0]]), np.array([[400.0, 0.0]]), 0.0),
+                      rms=0.05)
+    dist = Bias(0.1) + shp + WhiteNoise(0.02)
+    kw = dict(n_steps=250, ts=TS, disturbance=dist, sensor_noise=WhiteNoise(1e-3), x0=[0.1, 0.0])
+    br = simulate_batch((A, B, C), obs, ctl, n_traj=70, seeds=5, record="states", **kw)
+    for i in (0, 41, 69):
+        r = simulate_obdvsc((A, B, C), obs, ctl, seed=Stream(5, i), method="reference", **kw)
+        for k in ("y", "u", "s_hat", "d_hat", "d", "x", "xi"):
+            assert _close(getattr(br, k)[i], getattr(r, k)), (i, k)
+    r0 = simulate_obdvsc((A, B, C), obs, ctl, seed=5, **kw)  # Stream(s, 0) is s
+    assert _close(br.y[0], r0.y) and _close(br.d[0], r0.d)
+    # one seed per trajectory: trajectory i == simulate_obdvsc(seed=seeds[i]); also fused
+    bp = simulate_batch((A, B, C), obs, ctl, n_traj=3, seeds=[9, 10, 11], record="outputs", **kw)
+    r = simulate_obdvsc((A, B, C), obs, ctl, seed=10, method="reference", **kw)
+    assert _close(bp.y[1], r.y) and _close(bp.d[1], r.d)
+    # independent of the thread count, bit for bit
+    b1 = simulate_batch((A, B, C), obs, ctl, n_traj=70, seeds=5, record="outputs", threads=1, **kw)
+    assert np.array_equal(b1.y, br.y) and np.array_equal(b1.d, br.d)
+
+
+def test_single_kernel_fused_noise_equals_reference_and_record_selection():
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = _bias_observer(A, B, C)
+    ref = reference_model(A, B, C, [1.0, 60.0, 900.0], TS)
+    shp = ShapedNoise((np.array([[-20.0]]), np.array([[20.0]]), np.array([[1.0]]), 0.0), rms=0.05, method="exact")
+    kw = dict(n_steps=400, ts=TS, reference=ref, setpoint=0.5, disturbance=shp + Sinusoids((0.1,), (2.0,)),
+              sensor_noise=WhiteNoise(1e-3), seed=3)
+    r1 = simulate_obdvsc((A, B, C), obs, ctl, method="reference", **kw)
+    r2 = simulate_obdvsc((A, B, C), obs, ctl, **kw)
+    for k in ("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s", "x", "xi", "x_d"):
+        assert _close(getattr(r1, k), getattr(r2, k)), k
+    r3 = simulate_obdvsc((A, B, C), obs, ctl, record=("y", "u"), record_states=False, **kw)
+    # (another compiled kernel: multiply-add contraction may round differently, so to 1e-12, not bits)
+    assert _close(r3.y, r2.y) and _close(r3.u, r2.u)
+    assert r3.s_hat is None and r3.d is None and r3.x is None
+    assert _close(r3.info["x_final"], r2.x[-1])
+    r4 = simulate_obdvsc((A, B, C), obs, ctl, record=("y", "u"), record_states=False, **kw)
+    assert np.array_equal(r3.y, r4.y)  # the same call repeats bit for bit
+    # a numpy Generator still draws rng.standard_normal (materialised, not fused)
+    g = simulate_obdvsc((A, B, C), obs, ctl, n_steps=50, ts=TS, disturbance=WhiteNoise(0.1),
+                        seed=np.random.default_rng(4))
+    assert np.array_equal(g.d, 0.1 * np.random.default_rng(4).standard_normal(50))
+    with pytest.raises(InputError, match="record"):
+        simulate_obdvsc((A, B, C), obs, ctl, record=("y", "bogus"), **kw)

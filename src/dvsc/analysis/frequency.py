@@ -46,6 +46,7 @@ __all__ = [
     "compensator_loop_batch",
     "target_loop_batch",
     "crossover_frequencies",
+    "ReducedSystems",
 ]
 
 
@@ -77,6 +78,78 @@ def _stack(x: Any, name: str) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise InputError(f"{name} must be finite")
     return a.astype(complex if np.iscomplexobj(a) else float)
+
+
+class ReducedSystems:
+    """A stack of systems reduced once to Hessenberg form, evaluated at any frequencies.
+
+    ``ReducedSystems(A, B, C, D, dt=dt)(omega)`` equals
+    :func:`freqresp_batch` ``(A, B, C, D, omega, dt=dt)`` bit for bit (it is
+    how that function is computed), but the balancing and Hessenberg
+    reduction are done only once, so repeated evaluations at a few
+    frequencies (the Brent refinement of crossovers, margins) cost only the
+    O(n^2) solves.
+    """
+
+    __slots__ = ("Hq", "Bq", "Cq", "D", "batch", "p", "m", "dt")
+
+    def __init__(self, A: Any, B: Any, C: Any, D: Any | None = None, *, dt: float | None = None) -> None:
+        A, B, C, D = _check_systems(A, B, C, D)
+        self._setup(A, B, C, D, as_dt(dt))
+
+    @classmethod
+    def _checked(cls, A, B, C, D, dt) -> "ReducedSystems":
+        self = cls.__new__(cls)
+        self._setup(A, B, C, D, dt)
+        return self
+
+    def _setup(self, A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, dt: float | None) -> None:
+        n = A.shape[-1]
+        p, m = C.shape[-2], B.shape[-1]
+        try:
+            batch = np.broadcast_shapes(A.shape[:-2], B.shape[:-2], C.shape[:-2], D.shape[:-2])
+        except ValueError:
+            raise DimensionError(
+                f"batch dimensions of A {A.shape[:-2]}, B {B.shape[:-2]}, C {C.shape[:-2]} "
+                f"and D {D.shape[:-2]} do not broadcast"
+            ) from None
+        nb = int(np.prod(batch)) if batch else 1
+        Ab = np.broadcast_to(A, batch + (n, n)).reshape(nb, n, n)
+        Bb = np.broadcast_to(B, batch + (n, m)).reshape(nb, n, m)
+        Cb = np.broadcast_to(C, batch + (p, n)).reshape(nb, p, n)
+        self.Hq, self.Bq, self.Cq = reduce_batch(Ab, Bb, Cb)
+        self.D = np.broadcast_to(D, batch + (p, m)).reshape(nb, 1, p, m)
+        self.batch, self.p, self.m, self.dt = batch, p, m, dt
+
+    def at_points(self, s: np.ndarray) -> np.ndarray:
+        """The responses at evaluation points ``s`` (see :func:`evaluation_points`)."""
+        G = resolvent_products(self.Hq, self.Bq, self.Cq, s)
+        G = G + self.D
+        return G.reshape(self.batch + (s.shape[0], self.p, self.m))
+
+    def __call__(self, omega: Any) -> np.ndarray:
+        """Complex array ``(..., len(omega), p, m)``, as :func:`freqresp_batch`."""
+        return self.at_points(evaluation_points(omega, dt=self.dt))
+
+
+def _check_systems(A: Any, B: Any, C: Any, D: Any | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    A = _stack(A, "A")
+    B = _stack(B, "B")
+    C = _stack(C, "C")
+    n = A.shape[-1]
+    if A.shape[-2] != n:
+        raise DimensionError(f"A must be square in its last two dimensions; got shape {A.shape}")
+    if B.shape[-2] != n:
+        raise DimensionError(f"B has {B.shape[-2]} rows; A is {n}x{n}, so B needs {n} rows")
+    if C.shape[-1] != n:
+        raise DimensionError(f"C has {C.shape[-1]} columns; A is {n}x{n}, so C needs {n} columns")
+    p, m = C.shape[-2], B.shape[-1]
+    if D is None:
+        D = np.zeros((p, m))
+    D = _stack(D, "D")
+    if D.shape[-2:] != (p, m):
+        raise DimensionError(f"D must be {p}x{m} (outputs x inputs); got {D.shape[-2]}x{D.shape[-1]}")
+    return A, B, C, D
 
 
 def freqresp_batch(
@@ -114,40 +187,13 @@ def freqresp_batch(
     of ``[[A, B], [C, 0]]`` and reduced once to Hessenberg form; every shifted
     system is then solved by an O(n^2) Hessenberg LU in a compiled batch,
     so nothing runs in Python once per frequency or per design. A frequency
-    at a pole gives ``inf``/``nan`` entries.
+    at a pole gives ``inf``/``nan`` entries. To evaluate the same systems
+    again at other frequencies without repeating the reduction, use
+    :class:`ReducedSystems`.
     """
-    A = _stack(A, "A")
-    B = _stack(B, "B")
-    C = _stack(C, "C")
-    n = A.shape[-1]
-    if A.shape[-2] != n:
-        raise DimensionError(f"A must be square in its last two dimensions; got shape {A.shape}")
-    if B.shape[-2] != n:
-        raise DimensionError(f"B has {B.shape[-2]} rows; A is {n}x{n}, so B needs {n} rows")
-    if C.shape[-1] != n:
-        raise DimensionError(f"C has {C.shape[-1]} columns; A is {n}x{n}, so C needs {n} columns")
-    p, m = C.shape[-2], B.shape[-1]
-    if D is None:
-        D = np.zeros((p, m))
-    D = _stack(D, "D")
-    if D.shape[-2:] != (p, m):
-        raise DimensionError(f"D must be {p}x{m} (outputs x inputs); got {D.shape[-2]}x{D.shape[-1]}")
+    A, B, C, D = _check_systems(A, B, C, D)
     s = evaluation_points(omega, dt=dt)
-    try:
-        batch = np.broadcast_shapes(A.shape[:-2], B.shape[:-2], C.shape[:-2], D.shape[:-2])
-    except ValueError:
-        raise DimensionError(
-            f"batch dimensions of A {A.shape[:-2]}, B {B.shape[:-2]}, C {C.shape[:-2]} "
-            f"and D {D.shape[:-2]} do not broadcast"
-        ) from None
-    nb = int(np.prod(batch)) if batch else 1
-    Ab = np.broadcast_to(A, batch + (n, n)).reshape(nb, n, n)
-    Bb = np.broadcast_to(B, batch + (n, m)).reshape(nb, n, m)
-    Cb = np.broadcast_to(C, batch + (p, n)).reshape(nb, p, n)
-    Hb, Bq, Cq = reduce_batch(Ab, Bb, Cb)
-    G = resolvent_products(Hb, Bq, Cq, s)
-    G = G + np.broadcast_to(D, batch + (p, m)).reshape(nb, 1, p, m)
-    return G.reshape(batch + (s.shape[0], p, m))
+    return ReducedSystems._checked(A, B, C, D, as_dt(dt)).at_points(s)
 
 
 def singular_values(G: Any) -> np.ndarray:
@@ -453,9 +499,11 @@ def loop_response(G: Any, K: Any, omega: Any, *, name: str = "GK") -> LoopRespon
             "G K needs K to have as many outputs as G has inputs and as many inputs as G has outputs"
         )
     w = as_omega(omega)
+    Gr = ReducedSystems(Ag, Bg, Cg, Dg, dt=dtg)  # reduced once, also for the crossover refinement
+    Kr = ReducedSystems(Ak, Bk, Ck, Dk, dt=dtk)
 
     def ev(x: np.ndarray) -> np.ndarray:
-        return freqresp_batch(Ag, Bg, Cg, Dg, x, dt=dtg) @ freqresp_batch(Ak, Bk, Ck, Dk, x, dt=dtk)
+        return Gr(x) @ Kr(x)
 
     return _loop_result(w, ev(w), dtg, name, ev)
 
@@ -528,14 +576,38 @@ def compensator_loop_batch(
     1e-3 rad/s, the eq. 3.26 route 2e-12).
     """
     A, C, H, B, F = _check_ltr(A, B, C, F, H)
-    Gw = freqresp_batch(A, B, C, None, omega, dt=dt)  # (nw, p, m)
-    Acl = A - B @ F - H @ C
-    Kw = freqresp_batch(Acl, H, F, None, omega, dt=dt)  # (..., nw, m, p)
-    L = Gw @ Kw
-    if method == "product":
-        return L
-    if method != "auto":
+    evaluation_points(omega, dt=dt)  # validate omega and dt first (as freqresp_batch does)
+    return _compensator_evaluator(A, B, C, F, H, dt=dt, method=method)(omega)
+
+
+def _compensator_evaluator(
+    A: np.ndarray,
+    B: np.ndarray,
+    C: np.ndarray,
+    F: np.ndarray,
+    H: np.ndarray,
+    *,
+    dt: float | None,
+    method: str = "auto",
+) -> Callable[[Any], np.ndarray]:
+    """``omega -> compensator_loop_batch(A, B, C, F, H, omega, ...)`` with every system reduced once.
+
+    The four systems (``G``, ``K``, ``C Phi H`` and ``M_o``) are balanced and
+    reduced to Hessenberg form here, not at every call, so the crossover
+    refinement (a few dozen single-frequency calls) costs only the solves.
+    The values are exactly those of :func:`compensator_loop_batch`.
+    """
+    if method not in ("auto", "product"):
         raise InputError(f"method must be 'auto' or 'product'; got {method!r}")
+    Gr = ReducedSystems(A, B, C, None, dt=dt)  # (nw, p, m)
+    Acl = A - B @ F - H @ C
+    Kr = ReducedSystems(Acl, H, F, None, dt=dt)  # (..., nw, m, p)
+    if method == "product":
+        def product(omega: Any) -> np.ndarray:
+            s = evaluation_points(omega, dt=dt)
+            return Gr.at_points(s) @ Kr.at_points(s)
+
+        return product
     # Where recovery is good, G K = T - E with T = C Phi H and
     # E = (I + T)(I + M_o)^{-1} M_o (eq. 3.26) is far more accurate than the
     # product: K carries gains of size 1/sqrt(rho) whose round-off the
@@ -543,13 +615,21 @@ def compensator_loop_batch(
     # |G K| >= |T| / 2 and no cancellation can occur).
     p = C.shape[0]
     eye = np.eye(p)
-    T = freqresp_batch(A, H, C, None, omega, dt=dt)
-    M = freqresp_batch(A - B @ F, H, C, None, omega, dt=dt)
-    with np.errstate(all="ignore"):
-        E = (eye + T) @ np.linalg.solve(eye + M, M)
-        good = singular_values(E)[..., 0] <= 0.5 * singular_values(T)[..., -1]
-        good &= np.all(np.isfinite(E), axis=(-1, -2))
-    return np.where(good[..., None, None], T - E, L)
+    Tr = ReducedSystems(A, H, C, None, dt=dt)
+    Mr = ReducedSystems(A - B @ F, H, C, None, dt=dt)
+
+    def auto(omega: Any) -> np.ndarray:
+        s = evaluation_points(omega, dt=dt)
+        L = Gr.at_points(s) @ Kr.at_points(s)
+        T = Tr.at_points(s)
+        M = Mr.at_points(s)
+        with np.errstate(all="ignore"):
+            E = (eye + T) @ np.linalg.solve(eye + M, M)
+            good = singular_values(E)[..., 0] <= 0.5 * singular_values(T)[..., -1]
+            good &= np.all(np.isfinite(E), axis=(-1, -2))
+        return np.where(good[..., None, None], T - E, L)
+
+    return auto
 
 
 def target_loop(
@@ -561,10 +641,7 @@ def target_loop(
         raise DimensionError(f"H must be one {A.shape[0]}x{C.shape[0]} matrix here; use target_loop_batch for stacks")
     w = as_omega(omega)
     dt = as_dt(dt)
-
-    def ev(x: np.ndarray) -> np.ndarray:
-        return freqresp_batch(A, H, C, None, x, dt=dt)
-
+    ev = ReducedSystems(A, H, C, None, dt=dt)  # reduced once, also for the crossover refinement
     return _loop_result(w, ev(w), dt, name, ev)
 
 
@@ -591,8 +668,5 @@ def compensator_loop(
         raise DimensionError("F and H must be single matrices here; use compensator_loop_batch for stacks")
     w = as_omega(omega)
     dt = as_dt(dt)
-
-    def ev(x: np.ndarray) -> np.ndarray:
-        return compensator_loop_batch(A, B, C, F, H, x, dt=dt)
-
+    ev = _compensator_evaluator(A, B, C, F, H, dt=dt)  # reduced once, also for the crossover refinement
     return _loop_result(w, ev(w), dt, name, ev)

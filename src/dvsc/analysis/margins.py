@@ -25,7 +25,7 @@ import scipy.optimize
 
 from ..errors import DimensionError, InputError
 from ._common import as_omega, jsonable, system_arrays
-from .frequency import crossover_frequencies, freqresp_batch
+from .frequency import ReducedSystems, crossover_frequencies
 
 __all__ = ["Margins", "margins", "loop_at_a_time_margins"]
 
@@ -112,8 +112,10 @@ def margins(L: Any, *, omega: Any = None) -> Margins:
         raise InputError(f"margins needs a SISO loop; L is {C.shape[0]}x{B.shape[1]} (use loop_at_a_time_margins)")
     w = _default_grid(A, dt) if omega is None else as_omega(omega)
 
+    red = ReducedSystems(A, B, C, D, dt=dt)  # reduced once for the grid and every refinement
+
     def ev(x: np.ndarray | float) -> np.ndarray:
-        return freqresp_batch(A, B, C, D, np.atleast_1d(np.asarray(x, dtype=float)), dt=dt)[:, 0, 0]
+        return red(np.atleast_1d(np.asarray(x, dtype=float)))[:, 0, 0]
 
     Lw = ev(w)
     mag = np.abs(Lw)

@@ -624,6 +624,10 @@ def _kernels() -> dict[str, Any]:
 
 
 def _py_newton(Xh, Wh, ch, maxiter):
+    # contiguous operands for the BLAS products below (a no-op for the C arrays _py_weight passes;
+    # a strided view would otherwise make numba's `@` slow and raise NumbaPerformanceWarning)
+    Xh = np.ascontiguousarray(Xh)
+    Wh = np.ascontiguousarray(Wh)
     n = Xh.shape[0]
     k16 = 16.0 * n * _EPS
     lam = np.sum(Wh * Xh) - ch
@@ -841,6 +845,9 @@ def _py_balance(A, b):
     return T
 
 def _py_full(A, b, Qd, alpha, R, reach, psd, maxiter):
+    A = np.ascontiguousarray(A)  # no-op for the C arrays nearest_weight passes (see _py_newton)
+    b = np.ascontiguousarray(b)
+    Qd = np.ascontiguousarray(Qd)
     n = A.shape[0]
     z1 = np.zeros((n, n))
     z0 = np.zeros(n)
@@ -957,7 +964,10 @@ def weight_problem(
     A, B = _single_input(A, B)
     n = A.shape[0]
     Qd = as_matrix(Qd, "Qd", shape=(n, n))
-    if not np.allclose(Qd, Qd.T, rtol=1e-12, atol=0):
+    # symmetric to 1e-12 of its largest entry: the compiled engine's test (``_py_full``); an
+    # entrywise relative test rejects congruence transforms U' Qd U of low-rank Qd, whose
+    # small entries carry round-off of the size of the large ones
+    if not np.max(np.abs(Qd - Qd.T), initial=0.0) <= 1e-12 * np.max(np.abs(Qd), initial=0.0):
         raise InputError("Qd must be symmetric")
     Qd = 0.5 * (Qd + Qd.T)
     R = as_positive(R, "R")

@@ -407,9 +407,9 @@ def _time_parts(time: dict, r):
             thesis="leaves |S| <= phi and re-enters",
             value={"max_abs_s_hat_over_phi": d["max_abs_s_hat_over_phi"], "excursions": ex,
                    "reaching_condition_held": d["reaching_condition_held"]},
-            measured=(f"max |S_hat|/phi = {d['max_abs_s_hat_over_phi']:.2f}; outside at steps "
+            measured=(f"max |S_hat|/phi = {d['max_abs_s_hat_over_phi']:.2f}; outside at samples "
                       + ", ".join(f"{a}..{'end' if b is None else b - 1}" for a, b in ex)
-                      + f" ({1e3 * ts:.2f} ms each); inside from then on: {'yes' if back else 'no'}; "
+                      + f" (ts = {1e3 * ts:.2f} ms); inside from then on: {'yes' if back else 'no'}; "
                       f"|S(k+1)| < |S(k)| outside: {'yes' if d['reaching_condition_held'] else 'no'}"),
             holds=left and back,
             criterion="max |S_hat| > phi, and |S_hat| <= phi again before the end and at the end",

@@ -51,15 +51,37 @@ def filter_sequence(Ad, Bw, Cd, Dw, x0, v):  # pragma: no cover - compiled
     return out
 
 
-def run_single(L, reference, xd, r, xd0, d, v, x0, xi0, flush, record=True):
+SINGLE_OUTPUTS = ("y", "y_meas", "u", "u_c", "d_hat", "s_hat", "s")
+
+
+def _input(a: np.ndarray) -> tuple[int, np.ndarray]:
+    """(1, contiguous array) or (0, dummy) for an input sequence that is exactly zero.
+
+    A zero-stride (broadcast) constant is checked by its one value, without a pass over it.
+    """
+    a = np.asarray(a, float)
+    if a.ndim == 1 and a.strides == (0,) and a.size:
+        if a[0] == 0.0:
+            return 0, np.zeros(1)
+        return 1, np.full(a.size, a[0])
+    if not np.any(a):
+        return 0, np.zeros(1)
+    return 1, np.ascontiguousarray(a)
+
+
+def run_single(L, reference, xd, r, xd0, d, v, x0, xi0, flush, record=True, fused=(), outputs=SINGLE_OUTPUTS):
     """Run the generated single-trajectory kernel; returns (outputs, X, XI, x_d).
 
-    With ``record=False`` the state arrays hold only the final states (one row).
+    ``d``, ``v``: the materialised parts of the disturbance and sensor noise (arrays of ``N``);
+    ``fused``: noise terms generated in the kernel (``batch._Fused`` with one trajectory).
+    Only the series named in ``outputs`` are written (plus ``"d"`` when noise is fused
+    into the disturbance). With ``record=False`` the state arrays hold only the final
+    states (one row).
     """
     from ..errors import SimulationError
     from ._codegen import Structure, const_vector, get_kernel
 
-    N = d.size
+    N = np.shape(d)[0]
     n, m, nc = L.n, L.m, L.nc
     if xd is not None:
         mode, xd_in = 2, np.ascontiguousarray(xd, float)
@@ -70,16 +92,20 @@ def run_single(L, reference, xd, r, xd0, d, v, x0, xi0, flush, record=True):
     else:
         mode, xd_in = 0, np.zeros((1, nc))
         Aref, Bref = np.zeros((nc, nc)), np.zeros(nc)
-    cst, masks = const_vector(L, Aref, Bref, per_plant=False)
-    d = np.ascontiguousarray(d, float)
-    v = np.ascontiguousarray(v, float)
-    r = np.ascontiguousarray(r, float)
-    S = Structure(n=n, m=m, nc=nc, per_plant=False, xd_mode=mode, d_kind=int(np.any(d != 0)),
-                  v_kind=int(np.any(v != 0)), r_kind=int(mode == 1 and np.any(r != 0)), sgn=bool(L.sgn),
-                  record=2 if record else 1, single=True, nz=masks)
+    cst, masks = const_vector(L, Aref, Bref, per_plant=False, noise=[f.consts for f in fused], single=True)
+    d_kind, d = _input(d)
+    v_kind, v = _input(v)
+    r_kind, r = _input(r) if mode == 1 else (0, np.zeros(1))
+    outs = tuple(k for k in SINGLE_OUTPUTS if k in outputs)
+    if any(f.target == 0 for f in fused) and "d" in outputs:
+        outs = outs + ("d",)
+    S = Structure(n=n, m=m, nc=nc, per_plant=False, xd_mode=mode, d_kind=d_kind,
+                  v_kind=v_kind, r_kind=r_kind, sgn=bool(L.sgn),
+                  record=2 if record else 1, single=True, nz=masks,
+                  noise=tuple((f.target, f.nf, f.nw, f.off) for f in fused), outs=outs)
     kern = get_kernel(S)
-    names = ("y", "y_meas", "u", "u_c", "d_hat", "s_hat", "s")
-    out = {k: np.empty(N) for k in names}
+    dummy = np.empty(1)
+    out = {k: (np.empty(N) if k in outs else dummy) for k in SINGLE_OUTPUTS + ("d",)}
     rows = N + 1 if record else 1
     X, XI, XD = np.empty((rows, n)), np.empty((rows, m)), np.zeros((rows, nc))
     x0 = np.ascontiguousarray(x0, float)
@@ -88,15 +114,18 @@ def run_single(L, reference, xd, r, xd0, d, v, x0, xi0, flush, record=True):
     X[0], XI[0] = x0, xi0
     XD[0] = xd_in[0] if mode == 2 else (xd0 if mode == 1 else 0.0)
     XF = np.empty(n + m)
-    status = kern(cst, x0, xi0, xd0, r, xd_in, d, v, out["y"], out["y_meas"], out["u"], out["u_c"],
-                  out["d_hat"], out["s_hat"], out["s"], X, XI, XD, XF, N, float(flush))
+    KEY = np.array([w for f in fused for w in (f.base[0], f.gamma[0])] or [0], np.uint64)
+    F0 = np.concatenate([f.f0[0] for f in fused] + [np.zeros(1)])
+    status = kern(cst, x0, xi0, xd0, r, xd_in, d, v, KEY, F0, out["y"], out["y_meas"], out["u"], out["u_c"],
+                  out["d_hat"], out["s_hat"], out["s"], out["d"], X, XI, XD, XF, N, float(flush))
     if status >= 0:
         raise SimulationError(f"non-finite state in trajectory 0 at step {status}")
     if not record:
         X[0], XI[0] = XF[:n], XF[n:]
     if mode == 2:
         XD = xd_in
-    return out, X, XI, XD
+    res = {k: (out[k] if k in outs else None) for k in SINGLE_OUTPUTS + ("d",)}
+    return res, X, XI, XD
 
 
 @njit(cache=True, parallel=True)
@@ -167,74 +196,3 @@ def filter_block(Ad, Bw, Cd, Dw, X, V, out):  # pragma: no cover - compiled
             xi = xn[i]
             for t in range(Lw):
                 Xi[t] = xi[t]
-
-
-@njit(cache=True, nogil=True)
-def shaped_noise_block(seed, Ad, Bw, Cd, Dw, L0, stationary, out):  # pragma: no cover - compiled
-    """Batch seeding: ``out[k, t] +=`` one realization of the sampled shaping filter per lane.
-
-    Normals come from numba's thread-local Mersenne Twister seeded with ``seed``
-    (so a block's realization does not depend on which thread runs it).
-    """
-    np.random.seed(seed)
-    n = Ad.shape[0]
-    nw = Bw.shape[1]
-    N = out.shape[0]
-    Lw = out.shape[1]
-    X = np.zeros((n, Lw))
-    if stationary:
-        z = np.empty(n)
-        for t in range(Lw):
-            for j in range(n):
-                z[j] = np.random.standard_normal()
-            for i in range(n):
-                a = 0.0
-                for j in range(n):
-                    a += L0[i, j] * z[j]
-                X[i, t] = a
-    V = np.empty((nw, Lw))
-    xn = np.empty((n, Lw))
-    for k in range(N):
-        for j in range(nw):
-            for t in range(Lw):
-                V[j, t] = np.random.standard_normal()
-        ok = out[k]
-        for j in range(n):
-            c = Cd[j]
-            Xj = X[j]
-            for t in range(Lw):
-                ok[t] += c * Xj[t]
-        for j in range(nw):
-            c = Dw[j]
-            Vj = V[j]
-            for t in range(Lw):
-                ok[t] += c * Vj[t]
-        for i in range(n):
-            xi = xn[i]
-            for t in range(Lw):
-                xi[t] = 0.0
-            for j in range(n):
-                a = Ad[i, j]
-                Xj = X[j]
-                for t in range(Lw):
-                    xi[t] += a * Xj[t]
-            for j in range(nw):
-                b = Bw[i, j]
-                Vj = V[j]
-                for t in range(Lw):
-                    xi[t] += b * Vj[t]
-        for i in range(n):
-            Xi = X[i]
-            xi = xn[i]
-            for t in range(Lw):
-                Xi[t] = xi[t]
-
-
-@njit(cache=True, nogil=True)
-def white_noise_block(seed, std, out):  # pragma: no cover - compiled
-    np.random.seed(seed)
-    N = out.shape[0]
-    Lw = out.shape[1]
-    for k in range(N):
-        for t in range(Lw):
-            out[k, t] += std * np.random.standard_normal()

@@ -16,7 +16,6 @@ from .trajectory import ReferenceModel
 
 __all__ = ["simulate_batch"]
 
-_CHUNK = 256  # trajectories per noise-generation chunk (bounds memory)
 
 
 def _plants(plant: Any, T: int | None):
@@ -65,10 +64,14 @@ def _time_major(x: Any, T: int, N: int, name: str) -> np.ndarray:
 def _seeds(seeds: Any, T: int):
     """('per', [seed_i]) for a sequence of seeds; ('batch', Generator) for one seed / Generator / None."""
     if isinstance(seeds, np.random.Generator):
-        return "batch", seeds
+        return "batch", np.random.SeedSequence(int(seeds.integers(0, 2**63)))
     if seeds is None:
         return "batch", np.random.SeedSequence()
-    if isinstance(seeds, (int, np.integer, np.random.SeedSequence)):
+    if isinstance(seeds, bool):
+        raise InputError(f"seeds must be an int, SeedSequence, Generator, None or one seed per trajectory; got {seeds!r}")
+    if isinstance(seeds, (int, np.integer)):
+        return "batch", np.random.SeedSequence(int(seeds))
+    if isinstance(seeds, np.random.SeedSequence):
         return "batch", seeds
     seeds = list(seeds)
     if len(seeds) != T:
@@ -84,64 +87,51 @@ def _to_blocks(a: np.ndarray, T: int, nb: int) -> np.ndarray:
     return np.ascontiguousarray(a[pad].reshape(nb, BLOCK, a.shape[1]).transpose(0, 2, 1))
 
 
-def _random_blocks(terms, N: int, ts: float, T: int, nb: int, seed: Any, threads: int) -> np.ndarray:
-    """Block-major realizations of the random ``terms`` for all trajectories (batch seeding).
+class _Fused:
+    """One noise term generated inside the kernel: filter constants, draw offset, per-trajectory keys."""
 
-    Block ``b`` of term ``j`` is drawn from numba's Mersenne Twister seeded with
-    ``SeedSequence(seed).spawn(n_terms)[j].generate_state(nb)[b]`` (white noise
-    and shaping filters are generated and filtered in compiled, GIL-free code,
-    in parallel over blocks); other random signals draw from a numpy
-    Generator per block. The result does not depend on the number of threads.
-    """
-    from ._codegen import BLOCK
-    from ._kernels import shaped_noise_block, white_noise_block
-    from .signals import _sqrt_psd
+    def __init__(self, target: int, consts: tuple, nf: int, nw: int, off: int, base: np.ndarray,
+                 gamma: np.ndarray, f0: np.ndarray):
+        self.target, self.consts, self.nf, self.nw, self.off = target, consts, nf, nw, off
+        self.base, self.gamma, self.f0 = base, gamma, f0
 
-    out = np.zeros((nb, N, BLOCK))
-    if isinstance(seed, np.random.Generator):
-        seed = np.random.SeedSequence(int(seed.integers(0, 2**63)))
-    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    kids = ss.spawn(len(terms))
-    jobs = []
-    for t, kid in zip(terms, kids):
-        states = kid.generate_state(nb, np.uint32).astype(np.int64)
-        if isinstance(t, ShapedNoise):
-            f = t.discrete(ts)
-            L0 = np.ascontiguousarray(_sqrt_psd(f.Pss))
-            args = (f.Ad, np.ascontiguousarray(f.Bw), np.ascontiguousarray(f.Cd[0]), np.ascontiguousarray(f.Dw[0]),
-                    L0, t.start == "stationary")
-            jobs.append(("shaped", states, args, t))
-        elif isinstance(t, WhiteNoise):
-            jobs.append(("white", states, (t.std,), t))
+
+def _fused_term(term, target: int, ts: float, base: np.ndarray, gamma: np.ndarray) -> _Fused:
+    from ._rng import normals
+
+    if isinstance(term, ShapedNoise):
+        f = term.discrete(ts)
+        nf, nw = f.Ad.shape[0], f.n_w
+        consts = (f.Ad, f.Bw, f.Cd[0], f.Dw[0])
+        off = nf if term.start == "stationary" else 0
+        if off:
+            from .signals import _sqrt_psd
+
+            z = normals(base[:, None], gamma[:, None], np.arange(nf, dtype=np.uint64)[None, :])
+            f0 = z @ _sqrt_psd(f.Pss).T
         else:
-            jobs.append(("generic", states, (), t))
+            f0 = np.zeros((base.size, nf))
+        return _Fused(target, consts, nf, nw, off, base, gamma, f0)
+    if isinstance(term, WhiteNoise):
+        return _Fused(target, (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros(0), np.array([term.std])), 0, 1, 0,
+                      base, gamma, np.zeros((base.size, 0)))
+    raise TypeError(type(term).__name__)  # pragma: no cover
 
-    def block(b):
-        ob = out[b]
-        for kind, states, args, t in jobs:
-            if kind == "shaped":
-                shaped_noise_block(int(states[b]), *args, ob)
-            elif kind == "white":
-                white_noise_block(int(states[b]), args[0], ob)
-            else:
-                rng = np.random.Generator(np.random.PCG64(int(states[b])))
-                for lane in range(BLOCK):
-                    ob[:, lane] += t.sample(N, ts, rng)
 
-    if threads > 1 and nb > 1:
-        from concurrent.futures import ThreadPoolExecutor
-
-        with ThreadPoolExecutor(max_workers=threads) as ex:
-            list(ex.map(block, range(nb)))
-    else:
-        for b in range(nb):
-            block(b)
-    return out
+def _fusable(term) -> bool:
+    return term.random and getattr(term, "_counter", False) and isinstance(term, (ShapedNoise, WhiteNoise))
 
 
 def _signal_blocks(sig: Any, N: int, ts: float, T: int, nb: int, mode: str, seeds, which: int, name: str,
-                   threads: int) -> tuple[int, np.ndarray]:
-    """(kind, array): 0 none, 1 shared (N, 1), 2 block-major (nb, N, BLOCK)."""
+                   fused: list) -> tuple[int, np.ndarray]:
+    """(kind, array): 0 none, 1 shared (N, 1), 2 block-major (nb, N, BLOCK).
+
+    Counter-stream noise terms (:class:`ShapedNoise`, :class:`WhiteNoise`) are
+    not materialised: they are appended to ``fused`` and generated in the kernel.
+    """
+    from ._rng import stream_keys
+    from .signals import Stream, effective_seeds, spawn_seed, stream_of
+
     if sig is None:
         return 0, np.zeros((1, 1))
     if isinstance(sig, (list, tuple)) and sig and isinstance(sig[0], Disturbance):
@@ -149,7 +139,7 @@ def _signal_blocks(sig: Any, N: int, ts: float, T: int, nb: int, mode: str, seed
             raise DimensionError(f"{name}: give one Disturbance per trajectory ({T}); got {len(sig)}")
         rows = np.empty((T, N))
         for i, s in enumerate(sig):
-            rows[i] = s.sample(N, ts, seeds if mode == "batch" else _kid(seeds[i], which))
+            rows[i] = s.sample(N, ts, _kid(seeds, i, which, mode))
         return 2, _to_blocks(rows, T, nb)
     if not isinstance(sig, Disturbance):
         arr = np.asarray(sig, float)
@@ -163,28 +153,57 @@ def _signal_blocks(sig: Any, N: int, ts: float, T: int, nb: int, mode: str, seed
         return 2, _to_blocks(np.ascontiguousarray(a.T), T, nb)
     if not sig.random:
         return 1, np.ascontiguousarray(sig.sample(N, ts)[:, None])
-    if mode == "per":
-        rows = np.empty((T, N))
+    # per trajectory: the (term, seed) pairs that sig.sample(.., seed_i) would use
+    if mode == "batch":
+        plan0 = effective_seeds(sig, spawn_seed(Stream(seeds, 0), 2)[which])
+        plans = None
+    else:
+        plans = [effective_seeds(sig, _kid(seeds, i, which, mode)) for i in range(T)]
+        plan0 = plans[0]
+    det = np.zeros(N)
+    has_det = False
+    rows = None
+    for j, (term, eff0) in enumerate(plan0):
+        if not term.random:
+            det = det + term.sample(N, ts)
+            has_det = True
+            continue
+        if mode == "batch":
+            effs = None
+            ok = _fusable(term) and isinstance(eff0, Stream)
+        else:
+            effs = [p[j][1] for p in plans]
+            srcs = [stream_of(e) for e in effs]
+            ok = _fusable(term) and all(sr is not None for sr in srcs)
+        if ok:
+            if mode == "batch":
+                base, gamma = stream_keys(eff0.seed_sequence, eff0.index + np.arange(T))
+            else:
+                kk = [stream_keys(sr[0], sr[1]) for sr in srcs]
+                base = np.array([k[0] for k in kk], np.uint64)
+                gamma = np.array([k[1] for k in kk], np.uint64)
+            fused.append(_fused_term(term, which, ts, np.asarray(base, np.uint64), np.asarray(gamma, np.uint64)))
+            continue
+        if rows is None:
+            rows = np.zeros((T, N))
         for i in range(T):
-            rows[i] = sig.sample(N, ts, _kid(seeds[i], which))
+            e = Stream(eff0.seed_sequence, eff0.index + i) if mode == "batch" else effs[i]
+            rows[i] += term.sample(N, ts, e)
+    if rows is not None:
+        if has_det:
+            rows += det[None, :]
         return 2, _to_blocks(rows, T, nb)
-    terms = sig.terms if isinstance(sig, SumDisturbance) else (sig,)
-    det = [t for t in terms if not t.random]
-    rnd = [t for t in terms if t.random]
-    seed_w = seeds if isinstance(seeds, np.random.Generator) else np.random.SeedSequence(
-        entropy=(seeds.entropy if isinstance(seeds, np.random.SeedSequence) else seeds), spawn_key=(which,))
-    out = _random_blocks(rnd, N, ts, T, nb, seed_w, threads)
-    if det:
-        out += sum(t.sample(N, ts) for t in det)[None, :, None]
-    return 2, out
+    if has_det:
+        return 1, np.ascontiguousarray(det[:, None])
+    return 0, np.zeros((1, 1))
 
 
-def _kid(seed: Any, which: int):
-    """Child ``which`` of ``SeedSequence(seed).spawn(2)``: the same as simulate_obdvsc(seed=seed)."""
-    if seed is None:
-        return None
-    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
-    return ss.spawn(2)[which]
+def _kid(seeds, i: int, which: int, mode: str):
+    """The seed trajectory ``i`` gives signal ``which``: as ``simulate_obdvsc(seed=seed_i)`` does."""
+    from .signals import Stream, spawn_seed
+
+    s = Stream(seeds, i) if mode == "batch" else seeds[i]
+    return spawn_seed(s, 2)[which]
 
 
 def _run_blocks(kern, nb: int, args: tuple, threads: int | None) -> None:
@@ -234,15 +253,20 @@ def simulate_batch(
     (``plant`` a list of equal-size plants). Each trajectory follows exactly
     the step order of :func:`simulate_obdvsc` and agrees with it to rounding.
 
-    Seeds: ``seeds`` a sequence (one per trajectory) makes trajectory ``i``
-    identical to ``simulate_obdvsc(..., seed=seeds[i])`` (numpy PCG64 draws,
-    one trajectory at a time). ``seeds`` an int (or SeedSequence, Generator,
-    None) is *batch seeding*: white noise and shaping filters are drawn and
-    filtered in compiled code, in parallel, one numba Mersenne-Twister stream
-    per block of :data:`dvsc.simulate._codegen.BLOCK` trajectories seeded from
-    ``SeedSequence(seeds)``; bit-for-bit repeatable for the same
-    ``(seeds, n_traj, n_steps)`` and independent of the thread count, but
-    not the same numbers as the per-trajectory path.
+    Seeds: :class:`WhiteNoise` and :class:`ShapedNoise` terms are drawn and
+    filtered *inside* the kernel, one counter-based Gaussian stream per
+    trajectory and term (:mod:`dvsc.simulate._rng`: SplitMix64 + ziggurat;
+    no noise array is materialised). ``seeds`` an int (or SeedSequence,
+    Generator, None) is *batch seeding*: trajectory ``i`` draws exactly the
+    numbers of ``simulate_obdvsc(..., seed=Stream(seeds, i))``
+    (:class:`dvsc.simulate.signals.Stream`; ``Stream(s, 0)`` is ``s``).
+    ``seeds`` a sequence (one per trajectory) makes trajectory ``i`` draw
+    those of ``simulate_obdvsc(..., seed=seeds[i])``. Either way the
+    reference loop (``method="reference"``, numpy draws of the same
+    streams) agrees with the batch to rounding, runs repeat bit for bit,
+    and the result does not depend on the thread count. Other random
+    signals (and numpy Generators given per trajectory) are sampled in
+    Python per trajectory and passed as arrays.
 
     Memory: ``record="outputs"`` holds 4 x n_traj x n_steps floats (1.3 GB
     for 2e4 x 2e3) plus a copy when unblocking; use ``record="none"`` and the
@@ -302,8 +326,9 @@ def simulate_batch(
     BL = BLOCK
     nb = (T + BL - 1) // BL
     mode, sd = _seeds(seeds, T)
-    d_kind, D = _signal_blocks(disturbance, N, ts, T, nb, mode, sd, 0, "disturbance", threads)
-    v_kind, V = _signal_blocks(sensor_noise, N, ts, T, nb, mode, sd, 1, "sensor_noise", threads)
+    fused: list = []
+    d_kind, D = _signal_blocks(disturbance, N, ts, T, nb, mode, sd, 0, "disturbance", fused)
+    v_kind, V = _signal_blocks(sensor_noise, N, ts, T, nb, mode, sd, 1, "sensor_noise", fused)
     r = _time_major(setpoint, T, N, "setpoint")
     r_kind = 0 if not np.any(r != 0) else (1 if r.shape[1] == 1 else 2)
     Rm = _to_blocks(np.ascontiguousarray(r.T), T, nb) if r_kind == 2 else (r if r_kind == 1 else np.zeros((1, 1)))
@@ -333,38 +358,53 @@ def simulate_batch(
     from ._codegen import Structure, const_vector, get_kernel
 
     per_plant = Ap.shape[0] > 1
-    cst, masks = const_vector(L, Aref, Bref, per_plant=per_plant)
+    cst, masks = const_vector(L, Aref, Bref, per_plant=per_plant, noise=[f.consts for f in fused])
     S = Structure(n=L.n, m=L.m, nc=L.nc, per_plant=per_plant, xd_mode=xd_mode, d_kind=d_kind, v_kind=v_kind,
-                  r_kind=r_kind, sgn=bool(L.sgn), record=rec, single=False, nz=masks)
+                  r_kind=r_kind, sgn=bool(L.sgn), record=rec, single=False, nz=masks,
+                  noise=tuple((f.target, f.nf, f.nw, f.off) for f in fused))
     kern = get_kernel(S)
     pad = np.minimum(np.arange(nb * BL), T - 1)  # padded lanes repeat the last trajectory
 
     def blocks_rows(a):  # (T, rows) -> (nb, rows, BL)
         return np.ascontiguousarray(a[pad].reshape(nb, BL, -1).transpose(0, 2, 1))
 
-    nzr = L.n + L.m + L.nc + 7
+    osum = L.n + L.m + L.nc
+    nzr = osum + 7 + sum(f.nf for f in fused) + sum(f.nw for f in fused) + 2 * bool(fused)  # + scratch rows: normals, noise outputs
     Zt = np.zeros((T, nzr))
     Zt[:, :L.n] = x0a
     Zt[:, L.n:L.n + L.m] = xi0a
     if xd_mode:
         Zt[:, L.n + L.m:L.n + L.m + L.nc] = np.broadcast_to(xd0a, (T, L.nc))
-    Zt[:, -1] = -1.0
+    Zt[:, osum + 6] = -1.0
+    row = osum + 7
+    for f in fused:
+        Zt[:, row:row + f.nf] = f.f0
+        row += f.nf
     Z = blocks_rows(Zt)
+    if fused:
+        KEY = np.empty((nb, 2 * len(fused), BL), np.uint64)
+        for q, f in enumerate(fused):
+            KEY[:, 2 * q] = f.base[pad].reshape(nb, BL)
+            KEY[:, 2 * q + 1] = f.gamma[pad].reshape(nb, BL)
+    else:
+        KEY = np.zeros((1, 1, 1), np.uint64)
+    d_fused = any(f.target == 0 for f in fused)
     PM = blocks_rows(np.concatenate([Ap.reshape(T, -1), Bp, Cp], axis=1)) if per_plant else np.zeros((1, 1, 1))
     Rm = np.ascontiguousarray(Rm)
     shp = (nb, N, BL) if rec >= 1 else (1, 1, 1)
     o_y, o_u, o_sh, o_dh = (np.empty(shp) for _ in range(4))
+    o_d = np.empty(shp) if d_fused else np.empty((1, 1, 1))
     if rec >= 2:
         o_x = np.empty((nb, N + 1, L.n + L.m, BL))
         o_x[:, 0] = Z[:, :L.n + L.m]
     else:
         o_x = np.empty((1, 1, 1, 1))
     status_b = np.full((nb, BL), -1, np.int64)
-    args = (cst, PM, Z, Rm, D, V, o_y, o_u, o_sh, o_dh, o_x, status_b, N, k0, flush)
+    args = (cst, PM, Z, Rm, D, V, KEY, o_y, o_u, o_sh, o_dh, o_d, o_x, status_b, N, k0, flush)
     _run_blocks(kern, nb, args, threads)
     Zt = Z.transpose(0, 2, 1).reshape(nb * BL, nzr)[:T]
     xf, xif = Zt[:, :L.n].copy(), Zt[:, L.n:L.n + L.m].copy()
-    summ = Zt[:, L.n + L.m + L.nc:]
+    summ = Zt[:, osum:osum + 7]
     status = status_b.reshape(-1)[:T]
 
     def unblock(a):  # (nb, N, BL) -> (T, N)
@@ -388,7 +428,8 @@ def simulate_batch(
     kw: dict = {}
     if rec >= 1:
         kw.update(y=unblock(o_y), u=unblock(o_u), s_hat=unblock(o_sh), d_hat=unblock(o_dh),
-                  d=(unblock(D) if d_kind == 2 else (np.broadcast_to(D, (N, T)).T if d_kind == 1 else None)),
+                  d=(unblock(o_d) if d_fused else unblock(D) if d_kind == 2 else
+                     (np.broadcast_to(D, (N, T)).T if d_kind == 1 else None)),
                   r=np.broadcast_to(r, (N, T)).T)
     if rec >= 2:
         ox = o_x.transpose(0, 3, 1, 2).reshape(nb * BL, N + 1, L.n + L.m)[:T]

@@ -11,6 +11,10 @@ Per step ``k`` (the order the kernel and the reference loop share)::
     xi(k+1)  = (Ao - Ho Co) xi(k) + Bo u(k) + Ho y_meas(k)                           (eq. 2.28)
     x_d(k+1) = A_ref x_d(k) + B_ref r(k)                      (reference model, listings A.1/C.2)
 
+(The compiled single-trajectory kernel evaluates the same step with the
+algebra folded for a shorter dependency chain, see
+``dvsc.simulate._codegen._body_single``; results agree to rounding.)
+
 Every state whose magnitude falls below ``flush`` (default 1e-280) is set
 to zero after each step. This is far below any physical signal of the thesis
 models (positions ~1e-7 in, largest state ~1e10) and keeps regulation runs
@@ -29,7 +33,7 @@ from .._validate import as_positive, as_scalar, as_vector
 from ..errors import DimensionError, InputError, SimulationError
 from .loop import DvscController, Observer, Plant, as_plant
 from .results import SimulationResult
-from .signals import Disturbance
+from .signals import Disturbance, effective_seeds
 from .trajectory import ReferenceModel
 
 __all__ = ["simulate_obdvsc", "prepare_loop", "LoopArrays", "DEFAULT_FLUSH"]
@@ -77,11 +81,18 @@ def prepare_loop(plant: Any, observer: Observer, controller: DvscController, *, 
 def _setpoint(setpoint: Any, n: int) -> np.ndarray:
     r = np.asarray(setpoint, float)
     if r.ndim == 0:
-        return np.full(n, float(r))
+        # a constant set point: a read-only broadcast view (no 8 n bytes to write)
+        return np.broadcast_to(np.array(float(r)), (n,))
     r = as_vector(r, "setpoint")
     if r.size != n:
         raise InputError(f"setpoint must be a scalar or have n_steps = {n} entries; got {r.size}")
     return r
+
+
+def _times(n: int, ts: float) -> np.ndarray:
+    t = np.arange(n, dtype=float)
+    t *= ts
+    return t
 
 
 def _signal(sig: Any, n: int, ts: float, seed: Any, name: str) -> np.ndarray:
@@ -93,6 +104,32 @@ def _signal(sig: Any, n: int, ts: float, seed: Any, name: str) -> np.ndarray:
     if v.size != n:
         raise InputError(f"{name} given as an array must have n_steps = {n} entries; got {v.size}")
     return v
+
+
+_ALL_SERIES = ("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s")
+
+
+def _signal_fused(sig: Any, n: int, ts: float, seed: Any, name: str, target: int, fused: list) -> np.ndarray:
+    """Like :func:`_signal`, but counter-stream noise terms go to ``fused`` (generated in the kernel);
+    returns the materialised rest (same seeds as ``sig.sample(n, ts, seed)``)."""
+    if sig is None:
+        return None
+    if not (isinstance(sig, Disturbance) and sig.random):
+        return _signal(sig, n, ts, seed, name)
+    from ._rng import stream_keys
+    from .batch import _fusable, _fused_term
+    from .signals import stream_of
+
+    rest = None
+    for term, eff in effective_seeds(sig, seed):
+        src = stream_of(eff) if term.random else None
+        if term.random and _fusable(term) and src is not None:
+            b, g = stream_keys(src[0], np.array([src[1]]))
+            fused.append(_fused_term(term, target, ts, np.asarray(b, np.uint64), np.asarray(g, np.uint64)))
+            continue
+        x = term.sample(n, ts, eff)
+        rest = x if rest is None else rest + x
+    return rest
 
 
 def _reference_loop(L: LoopArrays, xd: np.ndarray, d: np.ndarray, v: np.ndarray, x0, xi0, flush):
@@ -156,6 +193,7 @@ def simulate_obdvsc(
     loop: Literal["tracking", "error"] = "tracking",
     method: Literal["kernel", "reference"] = "kernel",
     record_states: bool = True,
+    record: Any = "all",
 ) -> SimulationResult:
     """Simulate the observer-based DVSC loop of Figure 2.8 (eqs. 2.28, 2.33).
 
@@ -206,6 +244,19 @@ def simulate_obdvsc(
         Keep ``x``, ``xi``, ``x_d`` for every step (default). ``False`` (kernel
         only) keeps the outputs and stores the final states in
         ``info["x_final"]``, ``info["xi_final"]`` (long runs).
+    record
+        ``"all"`` (default) or the names of the series to keep, from
+        ``("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s")``; the others
+        are ``None`` in the result (long runs: each series of 2e6 steps is 16 MB
+        that has to be written). The metrics need ``y`` (error metrics), ``u``
+        (effort) and ``s_hat`` (boundary layer, reaching condition).
+
+    Random signals: :class:`WhiteNoise` and :class:`ShapedNoise` seeded with
+    an int / SeedSequence / :class:`~dvsc.simulate.signals.Stream` are drawn
+    inside the compiled kernel (``method="kernel"``) from the counter streams
+    of :mod:`dvsc.simulate._rng`; ``method="reference"`` draws the same
+    numbers in numpy (``Disturbance.sample``), so both methods see the same
+    disturbance.
 
     Returns
     -------
@@ -252,16 +303,34 @@ def simulate_obdvsc(
         xd = np.zeros((N + 1, L.nc))
     xd0v = np.zeros(L.nc) if xd0 is None else as_vector(xd0, "xd0", size=L.nc)
 
-    if seed is None:
-        sd = sn = None
+    from .signals import spawn_seed
+
+    sd, sn = spawn_seed(seed, 2)
+    if record == "all":
+        rec = _ALL_SERIES
     else:
-        kids = (seed.spawn(2) if isinstance(seed, np.random.SeedSequence)
-                else np.random.SeedSequence(int(seed)).spawn(2)) if not isinstance(seed, np.random.Generator) else [seed, seed]
-        sd, sn = kids
-    d = _signal(disturbance, N, ts, sd, "disturbance")
-    v = _signal(sensor_noise, N, ts, sn, "sensor_noise")
-    if loop == "error":
-        v = v - r
+        rec = tuple(record)
+        bad = [k for k in rec if k not in _ALL_SERIES]
+        if bad:
+            raise InputError(f"record must be 'all' or names from {_ALL_SERIES}; got {bad}")
+        if method == "reference":
+            raise InputError("record= (a selection of series) needs method='kernel'")
+    fused: list = []
+    if method == "kernel":
+        # None: nothing to materialise (no signal, or all of it generated in the kernel)
+        d_in = _signal_fused(disturbance, N, ts, sd, "disturbance", 0, fused)
+        v_in = _signal_fused(sensor_noise, N, ts, sn, "sensor_noise", 1, fused)
+        if loop == "error":
+            v_in = (0.0 if v_in is None else v_in) - r
+        d = np.zeros(N) if d_in is None else d_in
+        z1 = np.broadcast_to(np.zeros(1), (N,))
+        d_in = z1 if d_in is None else d_in
+        v_in = z1 if v_in is None else v_in
+    else:
+        d = _signal(disturbance, N, ts, sd, "disturbance")
+        v = _signal(sensor_noise, N, ts, sn, "sensor_noise")
+        if loop == "error":
+            v = v - r
     x0v = np.zeros(L.n) if x0 is None else as_vector(x0, "x0", size=L.n)
     xi0v = np.zeros(L.m) if xi0 is None else as_vector(xi0, "xi0", size=L.m)
 
@@ -275,8 +344,12 @@ def simulate_obdvsc(
         from ._kernels import run_single
 
         regulation = x_d is None and reference is None or loop == "error"
-        out, X, XI, xd = run_single(L, reference, None if regulation else xd, r, xd0v, d, v, x0v, xi0v,
-                                    flush, record=record_states)
+        out, X, XI, xd = run_single(L, reference, None if regulation else xd, r, xd0v, d_in, v_in, x0v, xi0v,
+                                    flush, record=record_states, fused=fused, outputs=rec)
+        if out["d"] is not None:
+            d = out["d"]
+        elif "d" not in rec:
+            d = None
         if not record_states:
             out["_xf"], out["_xif"] = X[0].copy(), XI[0].copy()
             X, XI, xd = None, None, None
@@ -284,7 +357,7 @@ def simulate_obdvsc(
     if method == "kernel" and not record_states:
         info_extra = {"x_final": out.pop("_xf", None), "xi_final": out.pop("_xif", None)}
     return SimulationResult(
-        t=np.arange(N) * ts, y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
+        t=_times(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
         d_hat=out["d_hat"], s_hat=out["s_hat"], s=out["s"], x=X, xi=XI, x_d=xd, n_x=L.n_x, phi=L.phi,
         ts=ts, tpi=tpi, feedforward=bool(feedforward),
         info={"method": method, "loop": loop, "flush": flush, "observer": observer.kind, "switching": controller.switching, **info_extra},

@@ -2,9 +2,18 @@
 
 Every signal is a frozen dataclass with ``sample(n_steps, ts, seed=None)``
 returning the sequence ``d(0), ..., d(n_steps - 1)`` (one float per sample
-period) and can be added to another with ``+``. Random signals draw from
-``numpy.random.Generator`` (PCG64); a given ``seed`` gives the same sequence
-bit for bit on every run and platform numpy supports.
+period) and can be added to another with ``+``.
+
+Random numbers: :class:`WhiteNoise` and :class:`ShapedNoise` seeded with an
+int, a ``SeedSequence``, a :class:`Stream` (or ``None``: fresh entropy) draw
+from the counter-based Gaussian streams of :mod:`dvsc.simulate._rng`
+(SplitMix64 + ziggurat), the generator the compiled kernels use inside the
+closed-loop step, so a seed gives the same sequence bit for bit in
+``sample``, in :func:`~dvsc.simulate.simulate_obdvsc` and in
+:func:`~dvsc.simulate.simulate_batch`. Passing a ``numpy.random.Generator``
+instead draws from it (``rng.standard_normal``) as before; such runs are
+materialised, not fused into the kernels. Other random signals draw from a
+``numpy.random.Generator`` (PCG64) seeded from the same seed.
 
 Thesis conditions (Table 2.2, Section 2.5.3)
 --------------------------------------------
@@ -66,6 +75,8 @@ __all__ = [
     "thesis_vibration",
     "as_generator",
     "DiscreteShapingFilter",
+    "Stream",
+    "spawn_seed",
 ]
 
 #: Input bias of Table 2.2 (volts).
@@ -87,6 +98,92 @@ def as_generator(seed: SeedLike) -> np.random.Generator:
     raise InputError(f"seed must be an int, SeedSequence, Generator or None; got {type(seed).__name__} {seed!r}")
 
 
+@dataclass(frozen=True)
+class Stream:
+    """Seed of trajectory ``index`` of a batch seeded with ``seed``.
+
+    ``simulate_batch(..., seeds=s)`` runs trajectory ``i`` with the random
+    numbers of ``simulate_obdvsc(..., seed=Stream(s, i))``; ``Stream(s, 0)``
+    is the same as ``s``.
+    """
+
+    seed: Any = None
+    index: int = 0
+
+    def __post_init__(self):
+        if isinstance(self.index, bool) or not isinstance(self.index, (int, np.integer)) or self.index < 0:
+            raise InputError(f"Stream.index must be an int >= 0; got {self.index!r}")
+        if not (isinstance(self.seed, (int, np.integer, np.random.SeedSequence)) and not isinstance(self.seed, bool)):
+            raise InputError(f"Stream.seed must be an int or SeedSequence; got {type(self.seed).__name__}")
+        object.__setattr__(self, "index", int(self.index))
+
+    @property
+    def seed_sequence(self) -> np.random.SeedSequence:
+        s = self.seed
+        return s if isinstance(s, np.random.SeedSequence) else np.random.SeedSequence(int(s))
+
+
+def _child_ss(ss: np.random.SeedSequence, j: int) -> np.random.SeedSequence:
+    """Child ``j`` of ``ss``, as ``ss.spawn(j + 1)[j]`` on a fresh ``ss`` (without mutating ``ss``)."""
+    return np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (j + ss.n_children_spawned,),
+                                  pool_size=ss.pool_size)
+
+
+def spawn_seed(seed: SeedLike, n: int) -> list:
+    """``n`` child seeds of ``seed`` (None -> Nones; a Generator is shared; a Stream keeps its index)."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, np.random.Generator):
+        return [seed] * n
+    if isinstance(seed, Stream):
+        ss = seed.seed_sequence
+        return [Stream(_child_ss(ss, j), seed.index) for j in range(n)]
+    if isinstance(seed, bool):
+        raise InputError(f"seed must be an int, SeedSequence, Stream, Generator or None; got bool {seed!r}")
+    if isinstance(seed, (int, np.integer)):
+        ss = np.random.SeedSequence(int(seed))
+    elif isinstance(seed, np.random.SeedSequence):
+        ss = seed
+    else:
+        raise InputError(f"seed must be an int, SeedSequence, Stream, Generator or None; got {type(seed).__name__} {seed!r}")
+    return [_child_ss(ss, j) for j in range(n)]
+
+
+def stream_of(seed: SeedLike) -> tuple[np.random.SeedSequence, int] | None:
+    """``(SeedSequence, index)`` of a counter stream, or ``None`` for a numpy Generator."""
+    if isinstance(seed, np.random.Generator):
+        return None
+    if isinstance(seed, Stream):
+        return seed.seed_sequence, seed.index
+    if seed is None:
+        return np.random.SeedSequence(), 0
+    if isinstance(seed, bool):
+        raise InputError(f"seed must be an int, SeedSequence, Stream, Generator or None; got bool {seed!r}")
+    if isinstance(seed, (int, np.integer)):
+        return np.random.SeedSequence(int(seed)), 0
+    if isinstance(seed, np.random.SeedSequence):
+        return seed, 0
+    raise InputError(f"seed must be an int, SeedSequence, Stream, Generator or None; got {type(seed).__name__} {seed!r}")
+
+
+def _rng_from(seed: SeedLike) -> np.random.Generator:
+    """numpy Generator for the non-counter random signals (a Stream index > 0 adds a spawn level)."""
+    if isinstance(seed, Stream):
+        ss = seed.seed_sequence
+        if seed.index:
+            ss = np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (seed.index,), pool_size=ss.pool_size)
+        return np.random.Generator(np.random.PCG64(ss))
+    return as_generator(seed)
+
+
+def _stream_normals(src: tuple, c0: int, count: int) -> np.ndarray:
+    """``count`` normals from draw ``c0`` of the counter stream ``src = (ss, index)`` (numpy reference)."""
+    from ._rng import normals, stream_keys
+
+    base, gamma = stream_keys(src[0], src[1])
+    return normals(base, gamma, np.arange(c0, c0 + count, dtype=np.uint64))
+
+
 def _n_steps(n_steps: Any) -> int:
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
         raise InputError(f"n_steps must be a non-negative int; got {n_steps!r}")
@@ -98,12 +195,19 @@ class Disturbance:
 
     #: True when ``sample`` draws random numbers.
     random: bool = False
+    #: True when the signal draws from the counter streams (and can be fused into the kernels).
+    _counter: bool = False
 
     def sample(self, n_steps: int, ts: float, seed: SeedLike = None) -> np.ndarray:
         """Return ``d(k)`` for ``k = 0 .. n_steps - 1`` (1-D float array)."""
         n = _n_steps(n_steps)
         ts = as_positive(ts, "ts")
-        return self._sample(n, ts, as_generator(seed) if self.random else None)
+        if not self.random:
+            return self._sample(n, ts, None)
+        if self._counter:
+            src = stream_of(seed)
+            return self._sample(n, ts, _rng_from(seed) if src is None else src)
+        return self._sample(n, ts, _rng_from(seed))
 
     def _sample(self, n: int, ts: float, rng: np.random.Generator | None) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError
@@ -204,6 +308,7 @@ class WhiteNoise(Disturbance):
     std: float = 1.0
     seed: Any = None
     random = True
+    _counter = True
 
     def __post_init__(self):
         s = as_scalar(self.std, "WhiteNoise.std")
@@ -215,7 +320,9 @@ class WhiteNoise(Disturbance):
         return super().sample(n_steps, ts, self.seed if seed is None else seed)
 
     def _sample(self, n, ts, rng):
-        return self.std * rng.standard_normal(n)
+        if isinstance(rng, np.random.Generator):
+            return self.std * rng.standard_normal(n)
+        return self.std * _stream_normals(rng, 0, n)
 
 
 @dataclass(frozen=True)
@@ -320,6 +427,7 @@ class ShapedNoise(Disturbance):
     start: Literal["stationary", "zero"] = "stationary"
     seed: Any = None
     random = True
+    _counter = True
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -398,18 +506,25 @@ class ShapedNoise(Disturbance):
         ``sample`` is ``filter(x0, v)``; the batched kernel takes these draws.
         """
         n = _n_steps(n_steps)
+        seed = self.seed if seed is None else seed
+        src = stream_of(seed)
+        return self._draw(n, ts, _rng_from(seed) if src is None else src)
+
+    def _draw(self, n, ts, rng):
+        """Counter streams (``rng = (ss, index)``): draws ``0 .. n_f - 1`` set the stationary
+        start, then draw ``off + k n_w + j`` (``off = n_f`` or 0) drives input ``j`` at step ``k``."""
         filt = self.discrete(ts)
-        rng = as_generator(self.seed if seed is None else seed)
         nf = filt.Ad.shape[0]
-        if self.start == "stationary":
-            x0 = _sqrt_psd(filt.Pss) @ rng.standard_normal(nf)
-        else:
-            x0 = np.zeros(nf)
-        v = rng.standard_normal((n, filt.n_w))
-        return x0, v
+        nw = filt.n_w
+        if isinstance(rng, np.random.Generator):
+            x0 = _sqrt_psd(filt.Pss) @ rng.standard_normal(nf) if self.start == "stationary" else np.zeros(nf)
+            return x0, rng.standard_normal((n, nw))
+        off = nf if self.start == "stationary" else 0
+        x0 = _sqrt_psd(filt.Pss) @ _stream_normals(rng, 0, nf) if off else np.zeros(nf)
+        return x0, _stream_normals(rng, off, n * nw).reshape(n, nw)
 
     def _sample(self, n, ts, rng):
-        x0, v = self.draw(n, ts, rng)
+        x0, v = self._draw(n, ts, rng)
         return filter_noise(self.discrete(ts), x0, v)
 
 
@@ -442,11 +557,17 @@ class SumDisturbance(Disturbance):
 
 
 def _child_seeds(terms: Sequence[Disturbance], seed: SeedLike) -> list:
-    """Seeds for the random terms: from ``seed`` (spawned per term) or each term's own seed."""
-    if seed is None:
-        return [None] * len(terms)
-    if isinstance(seed, np.random.Generator):
-        return [seed] * len(terms)
-    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
-    kids = ss.spawn(len(terms))
-    return list(kids)
+    """Seeds for the terms: from ``seed`` (one child per term) or each term's own seed (``None``)."""
+    return spawn_seed(seed, len(terms))
+
+
+def effective_seeds(sig: Disturbance, seed: SeedLike) -> list[tuple[Disturbance, Any]]:
+    """``(term, seed it draws with)`` for every term of ``sig``, exactly as ``sig.sample(.., seed)`` does."""
+    if isinstance(sig, SumDisturbance):
+        out = []
+        for t, s in zip(sig.terms, _child_seeds(sig.terms, seed)):
+            out += effective_seeds(t, s)
+        return out
+    if sig.random and seed is None:
+        seed = getattr(sig, "seed", None)
+    return [(sig, seed)]
