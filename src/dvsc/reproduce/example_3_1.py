@@ -21,7 +21,11 @@ TITLE = "Example 3.1: LQG/LTR for the remotely piloted vehicle (Figures 3.4-3.6,
 FIGURES = ("3.4", "3.5", "3.6", "3.9", "3.10", "3.11", "3.12", "3.13")
 #: Arguments of run_example_3_1 (the study's defaults, written out so the report records them).
 STUDY_ARGS = {"rhos": (1e-1, 1e-5, 1e-10, 1e-15), "ts": 1e-4, "crossover": 10.0, "ref": (-0.1, 0.1),
-              "step_rho": 1e-10, "t_final": 1.5}
+              "step_rho": 1e-10, "t_final": 10.0}
+#: Figures 3.9 / 3.13 show the first seconds; the metrics use the whole
+#: 10 s horizon so that every channel's 2 % settling time is measured
+#: (the slow plant zero at s = -0.024 gives tails longer than 4 s).
+STEP_FIGURE_SECONDS = 2.0
 METHOD_LABEL = {"athans": "Athans H (eqs. 3.16-3.17)", "odell": "O'Dell H_o (eq. 3.19)"}
 
 
@@ -129,7 +133,7 @@ def build(progress: Progress) -> ExampleReport:
         flat2 = [x for v in ts2.values() for x in v]
 
         def fmt(v):
-            return "not settled by %.1f s" % st["athans"]["t_final"] if math.isnan(v) else f"{v:.2f} s"
+            return "not settled by %.1f s" % st["athans"]["t_final"] if math.isinf(v) else f"{v:.2f} s"
 
         claims.append(claim(
             f"example3_1.settling.{base}",
@@ -138,11 +142,11 @@ def build(progress: Progress) -> ExampleReport:
             value={"settling_time_2pct": ts2, "settling_time_5pct": ts5},
             measured="; ".join(f"{m}: 2 % [{', '.join(fmt(x) for x in ts2[m])}], 5 % [{', '.join(fmt(x) for x in ts5[m])}]"
                                for m in ts2),
-            holds=all((not math.isnan(x)) and 0.35 <= x <= 0.65 for x in flat2),
+            holds=all(math.isfinite(x) and 0.35 <= x <= 0.65 for x in flat2),
             criterion="2 % settling time of every channel within 30 % of 0.5 s (0.35 .. 0.65 s)",
             reason_if_differs=(
                 "the computed responses are slower: the largest 2 % settling time is "
-                + ("beyond the end of the run" if any(math.isnan(x) for x in flat2)
+                + ("beyond the end of the run" if any(math.isinf(x) for x in flat2)
                    else f"{max(flat2):.2f} s") +
                 f", from slow tails visible in Figure {fig}; the 5 % settling times are in the measured column"),
         ))
@@ -202,6 +206,7 @@ def build(progress: Progress) -> ExampleReport:
                 time_plot(curves, ax=ax, time_scale=1.0, xlabel="Time (sec)", ylabel=f"output y{j + 1}",
                           title=f"channel {j + 1}, ref = {r.ref[j]:g}")
                 ax.axhline(r.ref[j], color="0.5", linewidth=0.8, linestyle=":")
+                ax.set_xlim(0.0, STEP_FIGURE_SECONDS)
             fig.suptitle(f"{base.capitalize()} MBC step responses, rho = {r.step_rho:g}", fontsize=11)
             return fig
         return draw

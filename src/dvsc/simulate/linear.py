@@ -41,9 +41,10 @@ class StepMetrics:
         ``r - final_value``.
     settling_time : ndarray
         Time after which ``|y - final| <= band * |final - y(0)|`` stays true
-        (default band 2 %); nan if it never settles inside the window.
+        (default band 2 %); ``inf`` if it has not settled by the end of the
+        window (or the loop is unstable), never nan.
     rise_time : ndarray
-        10 % to 90 % rise time (nan if not reached).
+        10 % to 90 % rise time (``inf`` if 90 % is not reached in the window).
     overshoot_percent : ndarray
         ``100 * max(0, (peak - final) / (final - y0))`` in the direction of the step.
     peak : ndarray
@@ -123,8 +124,8 @@ def step_metrics(t: Any, y: Any, ref: Any, *, final_value: Any | None = None, ba
     band = as_positive(band, "band")
     yf = y[-1] if final_value is None else as_vector(final_value, "final_value", size=p)
     y0 = y[0]
-    ts = np.full(p, np.nan)
-    tr = np.full(p, np.nan)
+    ts = np.full(p, np.inf)
+    tr = np.full(p, np.inf)
     os_ = np.zeros(p)
     peak = np.zeros(p)
     for i in range(p):
@@ -260,7 +261,7 @@ def step_response(
     metrics = step_metrics(t, y, r, final_value=yf, band=band)
     if xss is None:
         metrics = StepMetrics(
-            y[-1], r - y[-1], np.full(p, np.nan), metrics.rise_time, metrics.overshoot_percent, metrics.peak, band
+            y[-1], r - y[-1], np.full(p, np.inf), metrics.rise_time, metrics.overshoot_percent, metrics.peak, band
         )
     return StepResponse(t, y, u, r, dt, label, metrics)
 
