@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dvsc.analysis import (
+    ReducedSystems,
     compensator_loop,
     compensator_loop_batch,
     crossover_frequencies,
@@ -253,3 +254,30 @@ def test_compensator_loop_batch_over_designs():
         for k in (0, 3, 6):
             Lk = compensator_loop(A, B, C, Fs[k], Hs[k], w, dt=0.05).loop
             assert normwise_rel(Lb[k], Lk) <= 1e-10
+
+
+def test_reduced_systems_equal_freqresp_batch_bit_for_bit():
+    """The once-reduced evaluator (used for the crossover refinement) gives exactly freqresp_batch's numbers."""
+    rng = np.random.default_rng(11)
+    for dt in (None, 0.01):
+        A, B, C, D = random_system(rng, 6, 2, 3, dt)
+        w = grid(dt, 57)
+        red = ReducedSystems(A, B, C, D, dt=dt)
+        assert np.array_equal(red(w), freqresp_batch(A, B, C, D, w, dt=dt))
+        for x in w[::7]:  # one frequency at a time, as Brent's method calls it
+            assert np.array_equal(red(np.array([x])), freqresp_batch(A, B, C, D, np.array([x]), dt=dt))
+        stack = np.stack([A, 0.5 * A])
+        assert np.array_equal(ReducedSystems(stack, B, C, None, dt=dt)(w), freqresp_batch(stack, B, C, None, w, dt=dt))
+    # the refined crossovers of the loop objects are those of a fresh evaluation at each Brent step
+    A, B, C, _ = random_system(rng, 4, 1, 1, 0.02)
+    F, H = rng.standard_normal((1, 4)), 3 * rng.standard_normal((4, 1))
+    w = grid(0.02, 300)
+    for lr, ev in (
+        (target_loop(A, C, H, w, dt=0.02), lambda x: freqresp_batch(A, H, C, None, x, dt=0.02)),
+        (compensator_loop(A, B, C, F, H, w, dt=0.02), lambda x: compensator_loop_batch(A, B, C, F, H, x, dt=0.02)),
+    ):
+        ref = crossover_frequencies(w, singular_values(ev(w))[:, 0],
+                                    refine=lambda x: float(singular_values(ev(np.array([x])))[0, 0]))
+        assert (lr.crossover is None and ref.size == 0) or lr.crossover == ref[0]
+    with pytest.raises(DimensionError):
+        ReducedSystems(np.eye(3), np.ones((2, 1)), np.ones((1, 3)))

@@ -7,6 +7,7 @@ it lazily.
 from .frequency import (
     FrequencyResponse,
     LoopResponse,
+    ReducedSystems,
     SigmaResponse,
     compensator_loop,
     compensator_loop_batch,
@@ -27,6 +28,7 @@ from .recovery import ModalResidues, RecoveryResult, modal_residues, recovery_er
 __all__ = [
     "FrequencyResponse",
     "LoopResponse",
+    "ReducedSystems",
     "SigmaResponse",
     "compensator_loop",
     "compensator_loop_batch",

@@ -7,26 +7,7 @@ from typing import Any
 
 import numpy as np
 
-
-def jsonable(v: Any) -> Any:
-    """Convert numpy values to JSON-ready python (complex as ``[re, im]``)."""
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            return [jsonable(x) for x in v]
-        return v.tolist()
-    if isinstance(v, (complex, np.complexfloating)):
-        return [float(np.real(v)), float(np.imag(v))]
-    if isinstance(v, np.floating):
-        return float(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, (list, tuple)):
-        return [jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    return v
+from .._json import jsonable
 
 
 class ToDictMixin:

@@ -355,7 +355,7 @@ def _time_parts(time: dict, r):
         "chapter5.one_track_settling",
         "rho = 1e14: a one-track step (1/17500 in) settles in about 4.5 ms (Section 5.3, Figure 5.9)",
         thesis="about 4.5 ms", value=st, measured=f"{st:.2f} ms (2 % band)",
-        holds=(not math.isnan(st)) and 0.7 * 4.5 <= st <= 1.3 * 4.5,
+        holds=math.isfinite(st) and 0.7 * 4.5 <= st <= 1.3 * 4.5,
         criterion="2 % settling time within 30 % of 4.5 ms (3.15 .. 5.85 ms), loop of Figures 5.5/5.6",
         reason_if_differs="the computed one-track step settles outside 3.15 .. 5.85 ms",
     ))

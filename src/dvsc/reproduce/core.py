@@ -16,14 +16,14 @@
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
+
+from .._json import jsonable
 
 __all__ = [
     "Claim",
@@ -181,56 +181,6 @@ class ExampleReport:
             "claims": [c.to_dict() for c in self.claims],
             "results": jsonable(self.results),
         }
-
-
-def jsonable(x: Any) -> Any:
-    """Convert ``x`` to JSON-ready Python data.
-
-    numpy arrays become nested lists (a matrix is a list of rows); complex
-    numbers become ``[re, im]`` (also inside arrays); dataclasses with a
-    ``to_dict()`` use it, other dataclasses their fields; python-control
-    ``StateSpace`` systems become ``{"A", "B", "C", "D", "dt"}``;
-    non-finite floats become ``"inf"``, ``"-inf"`` or ``"nan"``.
-    """
-    if x is None or isinstance(x, (str, bool)):
-        return x
-    if isinstance(x, np.bool_):
-        return bool(x)
-    if isinstance(x, (int, np.integer)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        f = float(x)
-        if math.isfinite(f):
-            return f
-        return "nan" if math.isnan(f) else ("inf" if f > 0 else "-inf")
-    if isinstance(x, (complex, np.complexfloating)):
-        return [jsonable(float(x.real)), jsonable(float(x.imag))]
-    if isinstance(x, np.ndarray):
-        if x.dtype == object:
-            return [jsonable(v) for v in x.tolist()]
-        if x.ndim == 0:
-            return jsonable(x[()])
-        return [jsonable(v) for v in x]
-    if isinstance(x, Mapping):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if hasattr(x, "to_dict") and callable(x.to_dict):
-        return jsonable(x.to_dict())
-    if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
-    try:  # python-control systems
-        import control
-
-        if isinstance(x, control.StateSpace):
-            return {"A": jsonable(x.A), "B": jsonable(x.B), "C": jsonable(x.C), "D": jsonable(x.D),
-                    "dt": jsonable(x.dt)}
-        if isinstance(x, control.TransferFunction):
-            return {"num": jsonable(np.asarray(x.num, dtype=object)), "den": jsonable(np.asarray(x.den, dtype=object)),
-                    "dt": jsonable(x.dt)}
-    except ImportError:  # pragma: no cover
-        pass
-    raise TypeError(f"cannot convert {type(x).__name__} to JSON")
 
 
 class Progress(Protocol):

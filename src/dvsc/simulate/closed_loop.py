@@ -358,7 +358,9 @@ def simulate_obdvsc(
         info_extra = {"x_final": out.pop("_xf", None), "xi_final": out.pop("_xif", None)}
     return SimulationResult(
         t=_times(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
-        d_hat=out["d_hat"], s_hat=out["s_hat"], s=out["s"], x=X, xi=XI, x_d=xd, n_x=L.n_x, phi=L.phi,
+        d_hat=out["d_hat"], s_hat=out["s_hat"],
+        # the true S = G (x_d - x) exists only when the plant has the model's states
+        s=out["s"] if L.n == L.nc else None, x=X, xi=XI, x_d=xd, n_x=L.n_x, phi=L.phi,
         ts=ts, tpi=tpi, feedforward=bool(feedforward),
         info={"method": method, "loop": loop, "flush": flush, "observer": observer.kind, "switching": controller.switching, **info_extra},
     )

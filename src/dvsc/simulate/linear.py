@@ -17,16 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from .._validate import as_positive, as_statespace_arrays, as_vector, check_AB, check_AC
 from ..errors import DimensionError, InputError, SimulationError
 
 __all__ = ["StepMetrics", "StepResponse", "servo_closed_loop", "step_response", "step_metrics", "design_step_response"]
-
-
-def _jsonable(v: Any) -> Any:
-    from ..analysis._common import jsonable
-
-    return jsonable(v)
 
 
 @dataclass(frozen=True)

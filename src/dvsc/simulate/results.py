@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from ..errors import InputError
 
 __all__ = ["SimulationResult", "BatchResult", "settling_index"]
@@ -27,22 +29,6 @@ def settling_index(y: np.ndarray, target: float, band: float) -> int:
     """First index after which ``|y - target| <= band`` for good (``y.size`` if the last sample is outside)."""
     out = np.flatnonzero(np.abs(y - target) > band)
     return 0 if out.size == 0 else int(out[-1]) + 1
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            return np.stack([v.real, v.imag], axis=-1).tolist()
-        return v.tolist()
-    if isinstance(v, (np.floating, np.integer, np.bool_)):
-        return v.item()
-    if isinstance(v, complex):
-        return [v.real, v.imag]
-    if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    return v
 
 
 @dataclass(frozen=True)
@@ -67,7 +53,7 @@ class SimulationResult:
     d: np.ndarray
     d_hat: np.ndarray
     s_hat: np.ndarray
-    s: np.ndarray
+    s: np.ndarray | None
     x: np.ndarray
     xi: np.ndarray
     x_d: np.ndarray
@@ -137,7 +123,7 @@ class SimulationResult:
 
         The band is ``tol * |r_final - y(t0)|`` (a step) or, for a regulation
         run from an initial condition (constant ``r``), ``tol * |y(0) - r|``.
-        Returns ``nan`` if ``y`` is still outside the band at the end.
+        Returns ``inf`` if ``y`` is still outside the band at the end (never nan).
         """
         r = self.r
         target = float(r[-1])
@@ -150,7 +136,7 @@ class SimulationResult:
             raise InputError("settling_time needs a set-point change or a nonzero initial error")
         k = settling_index(self.y[k0:], target, tol * size)
         if k0 + k >= self.y.size:
-            return float("nan")
+            return float("inf")
         return float(k * self.ts)
 
     def fraction_outside(self, start: float | None = None, stop: float | None = None) -> float:

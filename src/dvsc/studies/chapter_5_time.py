@@ -32,23 +32,11 @@ from typing import Any
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from ..simulate import DvscController, Observer, SimulationResult, listing_trajectory_den, reference_model, simulate_obdvsc
 
 __all__ = ["Chapter5Time", "run_chapter_5_time", "chapter_5_loop"]
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            return np.stack([v.real, v.imag], axis=-1).tolist()
-        return v.tolist()
-    if isinstance(v, (np.floating, np.integer, np.bool_)):
-        return v.item()
-    if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    return v
 
 
 def chapter_5_loop(*, rho: float = 1e14, alpha: float = -0.92):

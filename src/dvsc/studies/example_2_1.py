@@ -96,6 +96,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._json import jsonable as _c
+
 from .._validate import as_positive, as_scalar
 from ..errors import DesignError, InputError
 
@@ -156,29 +158,6 @@ DIST_Q = np.array([1.0, 1.0, 1.0, 1e1, 1e40, 1e18, 1e20, 1e25])
 DIST_GAMMA_PRINTED = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1e2, 1e2])
 
 _DLQE_SCALES = (1e-16, 1e-20)  # solve at the first, check convergence against the second
-
-
-def _c(v: Any) -> Any:
-    """JSON-ready: arrays to lists, complex to [re, im]."""
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            if v.ndim == 0:
-                return [float(v.real), float(v.imag)]
-            return [_c(x) for x in v]
-        return v.tolist()
-    if isinstance(v, (complex, np.complexfloating)):
-        return [float(v.real), float(v.imag)]
-    if isinstance(v, (np.floating,)):
-        return float(v)
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, dict):
-        return {k: _c(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_c(x) for x in v]
-    if hasattr(v, "to_dict"):
-        return v.to_dict()
-    return v
 
 
 # --------------------------------------------------------------------------
