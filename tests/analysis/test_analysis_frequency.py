@@ -269,8 +269,8 @@ def test_reduced_systems_equal_freqresp_batch_bit_for_bit():
         stack = np.stack([A, 0.5 * A])
         assert np.array_equal(ReducedSystems(stack, B, C, None, dt=dt)(w), freqresp_batch(stack, B, C, None, w, dt=dt))
     # the refined crossovers of the loop objects are those of a fresh evaluation at each Brent step
-    A, B, C, _ = random_system(rng, 4, 1, 1, 0.02)
-    F, H = rng.standard_normal((1, 4)), 3 * rng.standard_normal((4, 1))
+    A, B, C = np.diag([0.999, 0.5]), np.array([[1.0], [1.0]]), np.array([[1.0, 0.5]])
+    F, H = np.array([[0.05, 0.01]]), np.array([[0.05], [0.02]])
     w = grid(0.02, 300)
     for lr, ev in (
         (target_loop(A, C, H, w, dt=0.02), lambda x: freqresp_batch(A, H, C, None, x, dt=0.02)),
@@ -278,6 +278,6 @@ def test_reduced_systems_equal_freqresp_batch_bit_for_bit():
     ):
         ref = crossover_frequencies(w, singular_values(ev(w))[:, 0],
                                     refine=lambda x: float(singular_values(ev(np.array([x])))[0, 0]))
-        assert (lr.crossover is None and ref.size == 0) or lr.crossover == ref[0]
+        assert ref.size and lr.crossover == ref[0]  # both loops cross 0 dB (about 2.5 and 1.2 rad/s)
     with pytest.raises(DimensionError):
         ReducedSystems(np.eye(3), np.ones((2, 1)), np.ones((1, 3)))

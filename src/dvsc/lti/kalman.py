@@ -75,7 +75,6 @@ class DiscreteKalmanResult(ToDictMixin):
 
 def _gqg(A, G, C, Q, R, N):
     A, C = check_AC(A, C)
-    n = A.shape[0]
     p = C.shape[0]
     A, G = check_AB(A, G, nameB="G")
     q = G.shape[1]
@@ -133,7 +132,6 @@ def lqe(A: Any, G: Any, C: Any, Q: Any, R: Any, N: Any | None = None, *, tol: fl
 def _dlqe(A, C, W, R, GN, tol, **extra):
     sol = dare(A.T, C.T, W, R, GN, tol=tol, dual=True)
     P = sol.X
-    n = A.shape[0]
     # M = P C' (C P C' + R)^-1, computed in the scaled coordinates for accuracy:
     # with x = D x_s for the filter (D = 1/T of the dual problem), P = D P_s D.
     T = sol.T

@@ -21,7 +21,7 @@ Imports of :mod:`dvsc.lti` are done inside the functions so that
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 
@@ -11,7 +11,7 @@ from ..errors import DimensionError, InputError, SimulationError
 from .closed_loop import DEFAULT_FLUSH, LoopArrays
 from .loop import DvscController, Observer, Plant, as_plant
 from .results import BatchResult
-from .signals import Disturbance, ShapedNoise, SumDisturbance, WhiteNoise
+from .signals import Disturbance, ShapedNoise, WhiteNoise
 from .trajectory import ReferenceModel
 
 __all__ = ["simulate_batch"]
