@@ -2,53 +2,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
 
+from .._json import jsonable  # noqa: F401  (re-exported for the analysis modules)
+
 from .._validate import as_matrix, as_statespace_arrays
 from ..errors import DimensionError, InputError
-
-
-def jsonable(v: Any) -> Any:
-    """Convert numpy values to JSON-ready python (complex as ``[re, im]``)."""
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            if v.ndim == 0:
-                return [float(v.real), float(v.imag)]
-            return [jsonable(x) for x in v]
-        return v.tolist()
-    if isinstance(v, (complex, np.complexfloating)):
-        return [float(np.real(v)), float(np.imag(v))]
-    if isinstance(v, np.floating):
-        return float(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, (list, tuple)):
-        return [jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    if dataclasses.is_dataclass(v) and not isinstance(v, type):
-        if hasattr(v, "to_dict"):
-            return v.to_dict()
-        return {f.name: jsonable(getattr(v, f.name)) for f in dataclasses.fields(v)}
-    try:
-        import control
-
-        if isinstance(v, control.StateSpace):
-            return {
-                "A": np.asarray(v.A).tolist(),
-                "B": np.asarray(v.B).tolist(),
-                "C": np.asarray(v.C).tolist(),
-                "D": np.asarray(v.D).tolist(),
-                "dt": None if not v.dt else float(v.dt),
-            }
-    except ImportError:  # pragma: no cover
-        pass
-    return v
 
 
 def as_omega(omega: Any, name: str = "omega") -> np.ndarray:

@@ -147,7 +147,8 @@ def reproduce(
 
     from ..reproduce import reproduce as run
 
-    console = Console(stderr=True, highlight=False)
+    # soft_wrap: never break a summary line or a path at the terminal width
+    console = Console(stderr=True, highlight=False, soft_wrap=True)
     started = time.perf_counter()
     guard = _InterruptGuard()
     try:

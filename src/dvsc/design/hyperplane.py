@@ -100,6 +100,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from .._validate import as_matrix, as_positive, as_scalar, check_AB
 from ..errors import DesignError, DimensionError, InfeasibleError, InputError
 from .control_law import equivalent_feedback, sliding_matrix
@@ -132,28 +134,6 @@ _EPS = np.finfo(float).eps
 # --------------------------------------------------------------------------
 # small helpers
 # --------------------------------------------------------------------------
-
-
-def _jsonable(v: Any) -> Any:
-    if dataclasses.is_dataclass(v) and not isinstance(v, type):
-        return v.to_dict() if hasattr(v, "to_dict") else _jsonable(dataclasses.asdict(v))
-    if isinstance(v, np.ndarray):
-        if np.iscomplexobj(v):
-            return [_jsonable(x) for x in v]
-        return v.tolist()
-    if isinstance(v, (complex, np.complexfloating)):
-        return [float(np.real(v)), float(np.imag(v))]
-    if isinstance(v, np.floating):
-        return float(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    return v
 
 
 class _Result:

@@ -27,18 +27,14 @@ from typing import Any, Literal, Sequence
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from .._validate import as_matrix, as_positive, check_AB, check_AC
 from ..errors import InputError
 
 __all__ = ["LTRDesign", "lqg_ltr", "recover_target", "compensator", "compensator_matrices"]
 
 Form = Literal["prediction", "current", "predicting_current"]
-
-
-def _jsonable(v: Any) -> Any:
-    from ..analysis._common import jsonable
-
-    return jsonable(v)
 
 
 def compensator_matrices(

@@ -31,6 +31,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._json import jsonable as _jsonable
+
 from .._validate import as_matrix, as_positive, as_scalar, check_AB, check_AC
 from ..errors import DesignError, DimensionError, InputError
 
@@ -49,12 +51,6 @@ __all__ = [
 CHAPTER5_G = np.diag([0.05, 0.0, 0.0, 0.0])
 CHAPTER5_Q = np.diag([1.0, 0.0, 0.0, 0.0])
 CHAPTER5_R = 1.0
-
-
-def _jsonable(v: Any) -> Any:
-    from ..analysis._common import jsonable
-
-    return jsonable(v)
 
 
 @dataclass(frozen=True)

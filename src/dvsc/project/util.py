@@ -2,43 +2,15 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from typing import Any
 
 import numpy as np
 
+from .._json import jsonable
+
 __all__ = ["jsonable", "dump_json", "fmt"]
-
-
-def jsonable(v: Any) -> Any:
-    """JSON-ready python: complex as ``[re, im]``, matrices as row lists,
-    non-finite floats as the strings ``"inf"``, ``"-inf"``, ``"nan"``."""
-    if dataclasses.is_dataclass(v) and not isinstance(v, type):
-        if hasattr(v, "to_dict"):
-            return jsonable(v.to_dict())
-        return {f.name: jsonable(getattr(v, f.name)) for f in dataclasses.fields(v)}
-    if isinstance(v, np.ndarray):
-        if v.dtype == object:
-            return [jsonable(x) for x in v.tolist()]
-        return [jsonable(x) for x in v] if v.ndim else jsonable(v.item())
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (complex, np.complexfloating)):
-        return [jsonable(float(np.real(v))), jsonable(float(np.imag(v)))]
-    if isinstance(v, (float, np.floating)):
-        f = float(v)
-        if math.isfinite(f):
-            return f
-        return "nan" if math.isnan(f) else ("inf" if f > 0 else "-inf")
-    if isinstance(v, (list, tuple)):
-        return [jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    return v
 
 
 def dump_json(doc: Any) -> str:

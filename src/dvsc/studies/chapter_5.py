@@ -26,7 +26,7 @@ from typing import Any, Sequence
 import numpy as np
 import scipy.linalg
 
-from ..analysis._common import jsonable
+from .._json import jsonable
 from ..analysis.frequency import LoopResponse, compensator_loop
 from ..analysis.margins import Margins, margins
 from ..analysis.recovery import RecoveryResult, recovery_error

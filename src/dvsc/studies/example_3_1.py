@@ -25,7 +25,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..analysis._common import jsonable
+from .._json import jsonable
 from ..analysis.frequency import LoopResponse
 from ..analysis.margins import Margins, loop_at_a_time_margins
 from ..analysis.recovery import RecoveryResult
