@@ -456,3 +456,25 @@ def test_single_kernel_fused_noise_equals_reference_and_record_selection():
     assert np.array_equal(g.d, 0.1 * np.random.default_rng(4).standard_normal(50))
     with pytest.raises(InputError, match="record"):
         simulate_obdvsc((A, B, C), obs, ctl, record=("y", "bogus"), **kw)
+
+
+def test_time_vector_is_built_lazily_with_the_same_values():
+    """``t`` is built on first access (long runs); values, ``n_steps``, pickling and copies as if eager."""
+    import copy
+    import dataclasses
+    import pickle
+
+    A, B, C, G, K, phi, H = _toy()
+    ctl = DvscController(A, B, G, K, phi)
+    obs = Observer.plant(A, B, C, H)
+    for method in ("kernel", "reference"):
+        r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=37, ts=TS, x0=[0.01, 0.0], method=method)
+        assert r.n_steps == 37
+        for q in (r, pickle.loads(pickle.dumps(r)), copy.deepcopy(r), dataclasses.replace(r, tpi=1.0)):
+            t = np.arange(37, dtype=float)
+            t *= TS
+            assert q.t.dtype == float and np.array_equal(q.t, t)
+            assert q.n_steps == 37
+        assert r.t is r.t  # built once
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            r.t = np.zeros(37)

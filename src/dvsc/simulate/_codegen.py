@@ -739,8 +739,20 @@ def _rng_hash() -> str:
     return _RNG_HASH[0]
 
 
+_by_structure: dict = {}
+
+
 def get_kernel(S: Structure):
     """The compiled kernel for structure ``S`` (generated, written, imported once)."""
+    k = _by_structure.get(S)
+    if k is not None:  # the source is a function of S alone: skip generating and hashing it again
+        return k
+    k = _get_kernel(S)
+    _by_structure[S] = k
+    return k
+
+
+def _get_kernel(S: Structure):
     src = _source_single(S) if S.single else _source_batch(S)
     key = hashlib.sha1((_VERSION + _rng_hash() + src).encode()).hexdigest()[:20]
     if key in _loaded:

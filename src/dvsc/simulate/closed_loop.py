@@ -32,7 +32,7 @@ import numpy as np
 from .._validate import as_positive, as_scalar, as_vector
 from ..errors import DimensionError, InputError, SimulationError
 from .loop import DvscController, Observer, Plant, as_plant
-from .results import SimulationResult
+from .results import SimulationResult, _LazyTimes
 from .signals import Disturbance, effective_seeds
 from .trajectory import ReferenceModel
 
@@ -89,10 +89,11 @@ def _setpoint(setpoint: Any, n: int) -> np.ndarray:
     return r
 
 
-def _times(n: int, ts: float) -> np.ndarray:
-    t = np.arange(n, dtype=float)
-    t *= ts
-    return t
+def _any_nonzero(r: np.ndarray) -> bool:
+    """``np.any(r != 0)``; a constant (zero-stride) set point is checked by its one value."""
+    if r.ndim == 1 and r.strides == (0,) and r.size:
+        return bool(r[0] != 0)
+    return bool(np.any(r != 0))
 
 
 def _signal(sig: Any, n: int, ts: float, seed: Any, name: str) -> np.ndarray:
@@ -289,7 +290,7 @@ def simulate_obdvsc(
         if x_d is not None or reference is not None:
             raise InputError("loop='error' uses x_d = 0; do not pass x_d or reference")
         x_d = np.zeros((N + 1, L.nc))
-    elif x_d is None and reference is None and np.any(r != 0):
+    elif x_d is None and reference is None and _any_nonzero(r):
         raise InputError("a nonzero setpoint needs a reference model (reference=), x_d=, or loop='error'")
     if x_d is not None:
         xd = np.asarray(x_d, float)
@@ -322,7 +323,7 @@ def simulate_obdvsc(
         v_in = _signal_fused(sensor_noise, N, ts, sn, "sensor_noise", 1, fused)
         if loop == "error":
             v_in = (0.0 if v_in is None else v_in) - r
-        d = np.zeros(N) if d_in is None else d_in
+        d = d_in  # None: zeros, built below only if the result records d
         z1 = np.broadcast_to(np.zeros(1), (N,))
         d_in = z1 if d_in is None else d_in
         v_in = z1 if v_in is None else v_in
@@ -350,6 +351,8 @@ def simulate_obdvsc(
             d = out["d"]
         elif "d" not in rec:
             d = None
+        elif d is None:
+            d = np.zeros(N)
         if not record_states:
             out["_xf"], out["_xif"] = X[0].copy(), XI[0].copy()
             X, XI, xd = None, None, None
@@ -357,7 +360,7 @@ def simulate_obdvsc(
     if method == "kernel" and not record_states:
         info_extra = {"x_final": out.pop("_xf", None), "xi_final": out.pop("_xif", None)}
     return SimulationResult(
-        t=_times(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
+        t=_LazyTimes(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
         d_hat=out["d_hat"], s_hat=out["s_hat"],
         # the true S = G (x_d - x) exists only when the plant has the model's states
         s=out["s"] if L.n == L.nc else None, x=X, xi=XI, x_d=xd, n_x=L.n_x, phi=L.phi,

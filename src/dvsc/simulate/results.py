@@ -31,6 +31,49 @@ def settling_index(y: np.ndarray, target: float, band: float) -> int:
     return 0 if out.size == 0 else int(out[-1]) + 1
 
 
+class _LazyTimes:
+    """``t = arange(n) * ts``, built on first access of ``SimulationResult.t``.
+
+    A 2e6-step run would otherwise spend ~10 % of its time writing a time
+    vector that long runs rarely read (same values as building it eagerly).
+    """
+
+    __slots__ = ("n", "ts")
+
+    def __init__(self, n: int, ts: float):
+        self.n, self.ts = int(n), float(ts)
+
+    def __getstate__(self):
+        return (self.n, self.ts)
+
+    def __setstate__(self, state):
+        self.n, self.ts = state
+
+    def build(self) -> np.ndarray:
+        t = np.arange(self.n, dtype=float)
+        t *= self.ts
+        return t
+
+
+class _TimeField:
+    """Data descriptor for the ``t`` field: stores an array or a :class:`_LazyTimes`, returns the array."""
+
+    def __set_name__(self, owner, name):
+        self.key = f"_{name}_value"
+
+    def __get__(self, obj, objtype=None):
+        if obj is None:
+            raise AttributeError  # no default for the dataclass field
+        v = obj.__dict__[self.key]
+        if isinstance(v, _LazyTimes):
+            v = v.build()
+            obj.__dict__[self.key] = v
+        return v
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.key] = value
+
+
 @dataclass(frozen=True)
 class SimulationResult:
     """Time series of one closed-loop run (Figure 2.8) and its metrics.
@@ -44,7 +87,7 @@ class SimulationResult:
     (``x(0) .. x(n_steps)``). ``r[k]`` is the set point.
     """
 
-    t: np.ndarray
+    t: np.ndarray = _TimeField()  # type: ignore[assignment]  # may be built lazily (see _LazyTimes)
     y: np.ndarray
     y_meas: np.ndarray
     r: np.ndarray
@@ -67,7 +110,8 @@ class SimulationResult:
     # ----------------------------------------------------------------- views
     @property
     def n_steps(self) -> int:
-        return self.t.size
+        v = self.__dict__.get("_t_value")
+        return v.n if isinstance(v, _LazyTimes) else self.t.size
 
     @property
     def x_hat(self) -> np.ndarray:
