@@ -138,6 +138,21 @@ def _dot(terms: list[tuple[str, str]]) -> str:
     return " + ".join(f"{a} * {x}" for a, x in terms)
 
 
+def _law_outputs(S: Structure, o: _Src, ind: int, P: dict):
+    """Emit u_c, u, d_hat and the true S (shared by the batched and single kernels)."""
+    m, nc = S.m, S.nc
+    o(ind, "uc = (a1 + a2 + KK * sw) * INVGB")
+    o(ind, f"u = uc - ({_dot([(P['drow'][j], f'xi{j}') for j in range(m) if P['drow'][j] is not None])})")
+    o(ind, f"dh = {_dot([(P['dest'][j], f'xi{j}') for j in range(m) if P['dest'][j] is not None])}")
+    if S.n == S.nc:
+        if S.xd_mode:
+            o(ind, f"sT = {_dot([(P['G'][j], f'(xd{j} - x{j})') for j in range(nc) if P['G'][j] is not None])}")
+        else:
+            o(ind, f"sT = {_dot([(P['G'][j], f'(0.0 - x{j})') for j in range(nc) if P['G'][j] is not None])}")
+    else:
+        o(ind, "sT = np.nan")
+
+
 def _body(S: Structure, o: _Src, ind: int, cst_names: dict, lane: str | None):
     """The closed-loop step for one trajectory, on scalar locals x{i}, xi{i}, xd{i}.
 
@@ -188,16 +203,7 @@ def _body(S: Structure, o: _Src, ind: int, cst_names: dict, lane: str | None):
         o(ind, "sw = 1.0 if q > 0.0 else (-1.0 if q < 0.0 else 0.0)")
     else:
         o(ind, "sw = 1.0 if q > 1.0 else (-1.0 if q < -1.0 else q)")
-    o(ind, "uc = (a1 + a2 + KK * sw) * INVGB")
-    o(ind, f"u = uc - ({_dot([(P['drow'][j], f'xi{j}') for j in range(m) if keep('drow', j)])})")
-    o(ind, f"dh = {_dot([(P['dest'][j], f'xi{j}') for j in range(m) if keep('dest', j)])}")
-    if S.n == S.nc:
-        if S.xd_mode:
-            o(ind, f"sT = {_dot([(P['G'][j], f'(xd{j} - x{j})') for j in range(nc) if keep('G', j)])}")
-        else:
-            o(ind, f"sT = {_dot([(P['G'][j], f'(0.0 - x{j})') for j in range(nc) if keep('G', j)])}")
-    else:
-        o(ind, "sT = np.nan")
+    _law_outputs(S, o, ind, P)
     o(ind, "ud = u + dk" if _has_d(S) else "ud = u")
     for i in range(n):
         t = [(A(i, j), f"x{j}") for j in range(n) if pm_nz_A(i, j)]
@@ -297,16 +303,7 @@ def _body_single(S: Structure, o: _Src, ind: int, P: dict):
         o(ind, f"sh = {_dot([(P['G'][j], f'(0.0 - xi{j})') for j in range(nc) if P['G'][j] is not None])}")
         o(ind, "a2 = 0.0")
     o(ind, f"a1 = {_dot([(P['gIA'][j], f'xi{j}') for j in range(nc) if P['gIA'][j] is not None])}")
-    o(ind, "uc = (a1 + a2 + KK * sw) * INVGB")
-    o(ind, f"u = uc - ({_dot([(P['drow'][j], f'xi{j}') for j in range(m) if P['drow'][j] is not None])})")
-    o(ind, f"dh = {_dot([(P['dest'][j], f'xi{j}') for j in range(m) if P['dest'][j] is not None])}")
-    if S.n == S.nc:
-        if S.xd_mode:
-            o(ind, f"sT = {_dot([(P['G'][j], f'(xd{j} - x{j})') for j in range(nc) if P['G'][j] is not None])}")
-        else:
-            o(ind, f"sT = {_dot([(P['G'][j], f'(0.0 - x{j})') for j in range(nc) if P['G'][j] is not None])}")
-    else:
-        o(ind, "sT = np.nan")
+    _law_outputs(S, o, ind, P)
     # u (plain formula) too: where it overflows, the reference loop's next state does
     o(ind, "acc = " + " + ".join([f"abs(nx{i})" for i in range(n)] + [f"abs(nxi{i})" for i in range(m)] + ["abs(u)"]))
 
