@@ -8,7 +8,8 @@ a traceback from deep inside numpy.
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Literal
 
 import numpy as np
 
@@ -23,6 +24,9 @@ __all__ = [
     "check_AB",
     "check_AC",
     "as_statespace_arrays",
+    "SystemData",
+    "as_system",
+    "reject_text",
 ]
 
 
@@ -89,9 +93,17 @@ def as_square(x: Any, name: str) -> np.ndarray:
 
 
 def as_vector(x: Any, name: str, *, size: int | None = None, finite: bool = True) -> np.ndarray:
-    """A finite 1-D float array (a column or row matrix is flattened)."""
+    """A finite 1-D float array (a column or row matrix is flattened); text and complex are refused."""
+    reject_text(x, name, "a numeric vector")
     try:
-        a = np.asarray(x, dtype=float)
+        a = np.asarray(x)
+        if a.dtype.kind in "USO" and a.dtype != object:
+            raise InputError(f"{name} must be a numeric vector; got text entries")
+        if np.iscomplexobj(a):
+            if np.any(np.imag(a) != 0):
+                raise InputError(f"{name} must be real; got complex entries")
+            a = np.real(a)
+        a = np.asarray(a, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a numeric vector; got {_describe(x)}") from None
     if a.ndim == 2 and 1 in a.shape:
@@ -107,10 +119,31 @@ def as_vector(x: Any, name: str, *, size: int | None = None, finite: bool = True
     return a
 
 
+def reject_text(x: Any, name: str, what: str = "a number") -> None:
+    """Raise :class:`InputError` for a string or bytes where ``what`` is expected (no silent parsing)."""
+    if isinstance(x, (str, bytes)) or (isinstance(x, np.ndarray) and x.dtype.kind in "USO" and x.dtype != object):
+        raise InputError(f"{name} must be {what}; got the text {x!r:.60}")
+
+
 def as_scalar(x: Any, name: str) -> float:
-    """A finite real number."""
+    """A finite real number (not a bool, not text, not complex with an imaginary part).
+
+    Examples
+    --------
+    >>> as_scalar(0.5, "alpha")
+    0.5
+    >>> as_scalar("0.1", "ts")
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: ts must be a real number; got the text '0.1'
+    """
     if isinstance(x, bool):
         raise InputError(f"{name} must be a real number; got bool {x!r}")
+    reject_text(x, name, "a real number")
+    if isinstance(x, (complex, np.complexfloating)) or (isinstance(x, np.ndarray) and np.iscomplexobj(x)):
+        if np.imag(x) != 0:
+            raise InputError(f"{name} must be a real number; got the complex value {complex(np.asarray(x).reshape(()))}")
+        x = np.real(x)
     try:
         v = float(np.asarray(x, dtype=float).reshape(()))
     except (TypeError, ValueError):
@@ -174,3 +207,112 @@ def as_statespace_arrays(sys: Any, name: str = "sys") -> tuple[np.ndarray, np.nd
     if dt is True:
         raise InputError(f"{name} is discrete with an unspecified sampling time (dt=True); give dt in seconds")
     return A, B, C, D, (None if not dt else float(dt))
+
+
+@dataclass(frozen=True)
+class SystemData:
+    """Plain matrices of a linear system; ``dt`` is None for continuous time, else the sample time (s)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    dt: float | None
+
+    @property
+    def discrete(self) -> bool:
+        return self.dt is not None
+
+
+def _is_system(x: Any) -> bool:
+    # duck-typed so that importing dvsc does not import python-control
+    mod = type(x).__module__ or ""
+    return mod.startswith("control") and type(x).__name__ in ("StateSpace", "TransferFunction")
+
+
+def as_system(
+    sys_or_A: Any,
+    B: Any = None,
+    C: Any = None,
+    D: Any = None,
+    *,
+    dt: float | None = None,
+    name: str = "sys",
+    domain: Literal["discrete", "continuous", "any"] = "any",
+    need_C: bool = True,
+) -> SystemData:
+    """Matrices of a system given as a python-control system or as ``A, B, C[, D]``.
+
+    A ``control.StateSpace`` or ``control.TransferFunction`` brings its own
+    ``dt`` (python-control: 0 continuous, a number discrete); a ``dt`` given
+    beside it must agree. Plain matrices are continuous unless ``dt`` is given.
+
+    Parameters
+    ----------
+    sys_or_A : StateSpace, TransferFunction or array_like
+        The system, or its ``A`` matrix.
+    B, C, D : array_like, optional
+        The other matrices when ``sys_or_A`` is ``A`` (``D`` defaults to zeros).
+    dt : float, optional
+        Sample time in seconds for discrete matrices.
+    name : str
+        Name used in error messages.
+    domain : {"discrete", "continuous", "any"}
+        What the caller needs; the wrong one raises :class:`InputError`.
+    need_C : bool
+        Whether ``C`` is required with plain matrices.
+
+    Returns
+    -------
+    SystemData
+
+    Raises
+    ------
+    InputError
+        Wrong types, a continuous system where a discrete one is needed (or
+        the reverse), a ``dt`` that contradicts the system's.
+    DimensionError
+        Matrices whose shapes do not fit.
+
+    Examples
+    --------
+    >>> import control
+    >>> s = as_system(control.ss([[1.0]], [[1.0]], [[1.0]], [[0.0]], 0.1), domain="discrete")
+    >>> s.dt, s.A.shape
+    (0.1, (1, 1))
+    >>> as_system([[1.0]], [[1.0]], [[1.0]], domain="discrete")
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: sys must be a discrete system: give dt (the sample time in s) with plain matrices, or pass a discrete control.StateSpace
+    """
+    if _is_system(sys_or_A):
+        if B is not None or C is not None or D is not None:
+            raise InputError(f"{name} is a {type(sys_or_A).__name__}; do not also pass B, C or D")
+        A_, B_, C_, D_, sdt = as_statespace_arrays(sys_or_A, name)
+        if dt is not None:
+            given = as_positive(dt, "dt")
+            if sdt is None:
+                raise InputError(f"{name} is continuous (dt=0) but dt={given} was given; discretize it first "
+                                 f"(dvsc.lti.c2d_sys({name}, {given}))")
+            if abs(given - sdt) > 1e-12 * sdt:
+                raise InputError(f"dt={given} contradicts {name}.dt={sdt}")
+    else:
+        if B is None or (need_C and C is None):
+            raise InputError(f"{name}: give a control.StateSpace / TransferFunction, or the matrices A, B"
+                             + (", C" if need_C else "") + f"; got only {_describe(sys_or_A)}")
+        A_, B_ = check_AB(sys_or_A, B)
+        if C is None:
+            C_ = np.eye(A_.shape[0])
+        else:
+            _, C_ = check_AC(A_, C)
+        if D is None:
+            D_ = np.zeros((C_.shape[0], B_.shape[1]))
+        else:
+            D_ = as_matrix(D, "D", shape=(C_.shape[0], B_.shape[1]))
+        sdt = None if dt is None else as_positive(dt, "dt")
+    if domain == "discrete" and sdt is None:
+        raise InputError(f"{name} must be a discrete system: give dt (the sample time in s) with plain matrices, "
+                         "or pass a discrete control.StateSpace")
+    if domain == "continuous" and sdt is not None:
+        raise InputError(f"{name} must be a continuous system; got a discrete one (dt={sdt})")
+    return SystemData(A_, B_, C_, D_, sdt)

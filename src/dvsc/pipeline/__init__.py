@@ -1,0 +1,1 @@
+"""Design steps shared by the thesis examples and the design files (placeholder until the refactor lands)."""
