@@ -9,8 +9,9 @@ built, SIGINT raises ``KeyboardInterrupt`` again, so commands that write
 files can clean up (their own guards print the same one line).
 
 ``DVSC_SIGINT_AT=<phase>`` makes the process send itself SIGINT at a named
-phase (``start``, ``imports``, ``run``); the tests use it to interrupt at
-exact points instead of racing a timer.
+phase (``start``, ``imports``; library code adds its own checkpoints through
+:mod:`dvsc._faults`); the tests use it to interrupt at exact points instead
+of racing a timer.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ def _leave_now(signum, frame):  # noqa: ARG001 - signal handler signature
 
 
 def _maybe_interrupt(phase: str) -> None:
-    if os.environ.get("DVSC_SIGINT_AT") == phase:
-        os.kill(os.getpid(), signal.SIGINT)
+    from ._faults import checkpoint  # stdlib-only module: no import cost
+
+    checkpoint(phase)
 
 
 def main(argv: list[str] | None = None) -> int:
