@@ -27,15 +27,18 @@ from .augment import augment_bias, augment_disturbance_state, augment_integrator
 from .disk_drive import (
     DiskDriveParameters,
     GohParameters,
+    disk_drive_matrices,
     disk_drive_plant,
     disk_drive_plant_discrete,
     disk_drive_transfer_function,
+    goh_matrices,
     goh_plant,
     goh_plant_discrete,
 )
-from .rpv import RPV_TABLE_3_1_EIGENVALUES, RPVParameters, rpv_plant
+from .rpv import RPV_TABLE_3_1_EIGENVALUES, RPVParameters, rpv_matrices, rpv_plant
 from .windage import (
     WindageParameters,
+    windage_matrices,
     windage_model,
     windage_model_discrete,
     windage_transfer_function,
@@ -60,7 +63,41 @@ __all__ = [
     "augment_bias",
     "augment_disturbance_state",
     "catalogue",
+    "catalogue_matrices",
+    "goh_matrices",
+    "disk_drive_matrices",
+    "windage_matrices",
+    "rpv_matrices",
 ]
+
+
+def catalogue_matrices() -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float | None]]:
+    """Every thesis model as plain ``(A, B, C, D, dt)`` (``dt`` None: continuous).
+
+    Same models and keys as :func:`catalogue`, without python-control (its
+    import costs ~1.3 s CPU), so ``dvsc models`` starts fast.
+
+    Examples
+    --------
+    >>> m = catalogue_matrices()
+    >>> m["disk_drive_discrete"][4], m["rpv"][2].shape
+    (4e-05, (2, 6))
+    """
+    mism = WindageParameters.mismatched()
+    ts = DiskDriveParameters().ts
+    goh_ts = GohParameters().ts
+    wts = WindageParameters().ts
+    return {
+        "goh": (*goh_matrices(), None),
+        "goh_discrete": (*goh_matrices(ts=goh_ts), goh_ts),
+        "disk_drive": (*disk_drive_matrices(), None),
+        "disk_drive_discrete": (*disk_drive_matrices(ts=ts), ts),
+        "windage": (*windage_matrices(), None),
+        "windage_discrete": (*windage_matrices(ts=wts), wts),
+        "windage_mismatched": (*windage_matrices(mism), None),
+        "windage_mismatched_discrete": (*windage_matrices(mism, ts=mism.ts), mism.ts),
+        "rpv": (*rpv_matrices(), None),
+    }
 
 
 def catalogue() -> dict:
@@ -78,21 +115,10 @@ def catalogue() -> dict:
     Returns
     -------
     dict[str, control.StateSpace]
+
+    Examples
+    --------
+    >>> sorted(catalogue())[:2]
+    ['disk_drive', 'disk_drive_discrete']
     """
-    mism = WindageParameters.mismatched()
-    models = {
-        "goh": goh_plant(),
-        "goh_discrete": goh_plant_discrete(),
-        "disk_drive": disk_drive_plant(),
-        "disk_drive_discrete": disk_drive_plant_discrete(),
-        "windage": windage_model(),
-        "windage_discrete": windage_model_discrete(),
-        "windage_mismatched": windage_model(mism),
-        "windage_mismatched_discrete": windage_model_discrete(mism),
-        "rpv": rpv_plant(),
-    }
-    out = {}
-    for name, sys in models.items():
-        A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
-        out[name] = statespace(A, B, C, D, sys.dt if sys.isdtime(strict=True) else None, name=name)
-    return out
+    return {name: statespace(A, B, C, D, dt, name=name) for name, (A, B, C, D, dt) in catalogue_matrices().items()}

@@ -117,13 +117,32 @@ def goh_plant(p: GohParameters | None = None) -> "control.StateSpace":  # noqa: 
     control.StateSpace
         Continuous system (4 states, 1 input, 1 output, position in tracks).
     """
-    from ..lti import tf2ss
+    return statespace(*goh_matrices(p))
+
+
+def goh_matrices(p: GohParameters | None = None, *, ts: float | None = None) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of :func:`goh_plant` (``ts`` given: of its ZOH discretization).
+
+    Plain arrays, without python-control (whose import costs ~1.3 s CPU), for
+    callers that only need the numbers (``dvsc models``).
+
+    Examples
+    --------
+    >>> A, B, C, D = goh_matrices()
+    >>> A.shape, B.shape
+    ((4, 4), (4, 1))
+    """
+    from ..lti import tf2ss  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
 
     p = GohParameters() if p is None else p
     if not isinstance(p, GohParameters):
         raise InputError(f"p must be a GohParameters; got {type(p).__name__}")
     A, B, C, D = tf2ss(np.array(p.num), np.array(p.den))
-    return statespace(A, B, C, D)
+    if ts is not None:
+        from ..lti import c2d  # same reason as above
+
+        A, B = c2d(A, B, check_positive("goh_matrices", "ts", ts))
+    return A, B, C, D
 
 
 def goh_plant_discrete(p: GohParameters | None = None, *, ts: float | None = None):
@@ -141,13 +160,9 @@ def goh_plant_discrete(p: GohParameters | None = None, *, ts: float | None = Non
     control.StateSpace
         Discrete system with ``dt = ts``; C and D unchanged.
     """
-    from ..lti import c2d
-
     p = GohParameters() if p is None else p
-    sysc = goh_plant(p)
     ts = p.ts if ts is None else check_positive("goh_plant_discrete", "ts", ts)
-    Ad, Bd = c2d(np.asarray(sysc.A), np.asarray(sysc.B), ts)
-    return statespace(Ad, Bd, np.asarray(sysc.C), np.asarray(sysc.D), ts)
+    return statespace(*goh_matrices(p, ts=ts), ts)
 
 
 # --------------------------------------------------------------------------
@@ -243,6 +258,20 @@ def disk_drive_plant(p: DiskDriveParameters | None = None):
     control.StateSpace
         Continuous system, 4 states, input current (A), output position (in).
     """
+    return statespace(*disk_drive_matrices(p))
+
+
+def disk_drive_matrices(p: DiskDriveParameters | None = None, *, ts: float | None = None) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of :func:`disk_drive_plant` (``ts`` given: of its ZOH discretization).
+
+    Plain arrays, without python-control.
+
+    Examples
+    --------
+    >>> A, B, C, D = disk_drive_matrices()
+    >>> float(B[3, 0]) > 1e15
+    True
+    """
     p = DiskDriveParameters() if p is None else p
     if not isinstance(p, DiskDriveParameters):
         raise InputError(f"p must be a DiskDriveParameters; got {type(p).__name__}")
@@ -257,7 +286,11 @@ def disk_drive_plant(p: DiskDriveParameters | None = None):
     B = np.array([[0.0], [0.0], [0.0], [p.gain]])
     C = np.array([[1.0, p.b, p.a, 0.0]])
     D = np.zeros((1, 1))
-    return statespace(A, B, C, D)
+    if ts is not None:
+        from ..lti import c2d  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
+
+        A, B = c2d(A, B, check_positive("disk_drive_matrices", "ts", ts))
+    return A, B, C, D
 
 
 def disk_drive_plant_discrete(p: DiskDriveParameters | None = None, *, ts: float | None = None):
@@ -266,13 +299,9 @@ def disk_drive_plant_discrete(p: DiskDriveParameters | None = None, *, ts: float
     Note that the printed eq. (5.8) is 10x too small (ERRATA.md); this
     function returns the exact ZOH ``B``.
     """
-    from ..lti import c2d
-
     p = DiskDriveParameters() if p is None else p
-    sysc = disk_drive_plant(p)
     ts = p.ts if ts is None else check_positive("disk_drive_plant_discrete", "ts", ts)
-    Ad, Bd = c2d(np.asarray(sysc.A), np.asarray(sysc.B), ts)
-    return statespace(Ad, Bd, np.asarray(sysc.C), np.asarray(sysc.D), ts)
+    return statespace(*disk_drive_matrices(p, ts=ts), ts)
 
 
 def disk_drive_transfer_function(p: DiskDriveParameters | None = None) -> tuple[np.ndarray, np.ndarray]:

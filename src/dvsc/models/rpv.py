@@ -87,8 +87,20 @@ def rpv_plant(p: RPVParameters | None = None):
     control.StateSpace
         6 states, 2 inputs, 2 outputs (listing B.1's 2x6 C).
     """
+    return statespace(*rpv_matrices(p))
+
+
+def rpv_matrices(p: RPVParameters | None = None) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of :func:`rpv_plant`, plain arrays without python-control.
+
+    Examples
+    --------
+    >>> A, B, C, D = rpv_matrices()
+    >>> A.shape, C.shape
+    ((6, 6), (2, 6))
+    """
     p = RPVParameters() if p is None else p
     if not isinstance(p, RPVParameters):
         raise InputError(f"p must be an RPVParameters; got {type(p).__name__}")
     A, B, C = (np.array(m, dtype=float) for m in (p.A, p.B, p.C))
-    return statespace(A, B, C, np.zeros((C.shape[0], B.shape[1])))
+    return A, B, C, np.zeros((C.shape[0], B.shape[1]))

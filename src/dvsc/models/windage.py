@@ -149,11 +149,29 @@ def windage_model(p: WindageParameters | None = None):
     control.StateSpace
         Continuous, 4 states, white-noise input, disturbance output (V).
     """
-    from ..lti import tf2ss
+    return statespace(*windage_matrices(p))
+
+
+def windage_matrices(p: WindageParameters | None = None, *, ts: float | None = None) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of :func:`windage_model` (``ts`` given: of its ZOH discretization).
+
+    Plain arrays, without python-control.
+
+    Examples
+    --------
+    >>> A, B, C, D = windage_matrices()
+    >>> A.shape
+    (4, 4)
+    """
+    from ..lti import tf2ss  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
 
     num, den = windage_transfer_function(p)
     A, B, C, D = tf2ss(num, den)
-    return statespace(A, B, C, D)
+    if ts is not None:
+        from ..lti import c2d  # same reason as above
+
+        A, B = c2d(A, B, check_positive("windage_matrices", "ts", ts))
+    return A, B, C, D
 
 
 def windage_model_discrete(p: WindageParameters | None = None, *, ts: float | None = None):
@@ -161,10 +179,6 @@ def windage_model_discrete(p: WindageParameters | None = None, *, ts: float | No
 
     With ``WindageParameters.mismatched()`` this is eqs. (2.60-2.62).
     """
-    from ..lti import c2d
-
     p = WindageParameters() if p is None else p
-    sysc = windage_model(p)
     ts = p.ts if ts is None else check_positive("windage_model_discrete", "ts", ts)
-    Ad, Bd = c2d(np.asarray(sysc.A), np.asarray(sysc.B), ts)
-    return statespace(Ad, Bd, np.asarray(sysc.C), np.asarray(sysc.D), ts)
+    return statespace(*windage_matrices(p, ts=ts), ts)
