@@ -82,6 +82,11 @@ def catalogue_matrices() -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, 
     >>> m = catalogue_matrices()
     >>> m["disk_drive_discrete"][4], m["rpv"][2].shape
     (4e-05, (2, 6))
+
+    Returns
+    -------
+    dict[str, tuple]
+        ``name -> (A, B, C, D, dt)``.
     """
     mism = WindageParameters.mismatched()
     ts = DiskDriveParameters().ts
@@ -120,5 +125,10 @@ def catalogue() -> dict:
     --------
     >>> sorted(catalogue())[:2]
     ['disk_drive', 'disk_drive_discrete']
+
+    Raises
+    ------
+    DvscError
+        Never for the thesis defaults (kept for symmetry with the model functions).
     """
     return {name: statespace(A, B, C, D, dt, name=name) for name, (A, B, C, D, dt) in catalogue_matrices().items()}

@@ -51,6 +51,17 @@ def augment_integrators(A: Any, B: Any, C: Any) -> tuple[np.ndarray, np.ndarray,
     -------
     (Aa, Ba, Ca)
         (n+m) x (n+m), (n+m) x m, p x (n+m); the integrator states come first.
+
+    Raises
+    ------
+    InputError, DimensionError
+        Non-numeric matrices, or shapes that do not fit.
+
+    Examples
+    --------
+    >>> Aa, Ba, Ca = augment_integrators([[0.0]], [[1.0]], [[1.0]])
+    >>> Aa.tolist(), Ba.ravel().tolist(), Ca.tolist()
+    ([[0.0, 0.0], [1.0, 0.0]], [1.0, 0.0], [[0.0, 1.0]])
     """
     A, B, C = _abc(A, B, C)
     n, m = B.shape
@@ -85,6 +96,17 @@ def augment_bias(
     -------
     (Aa, Ba, Ca)
         (n+m) x (n+m), (n+m) x m, p x (n+m); the bias states come last.
+
+    Raises
+    ------
+    InputError, DimensionError
+        Non-numeric matrices, or shapes that do not fit.
+
+    Examples
+    --------
+    >>> Aa, Ba, Ca = augment_bias([[1.0]], [[0.5]], [[1.0]])
+    >>> Aa.tolist(), Ca.tolist()
+    ([[1.0, 0.5], [0.0, 1.0]], [[1.0, 0.0]])
     """
     A, B, C = _abc(A, B, C)
     n, m = B.shape
@@ -125,6 +147,17 @@ def augment_disturbance_state(
         eq. (2.31) and listing A.1 (``Baug = [B B*Dd; zeros(4,1) Bd]``; the
         listing prints ``zeros(4,1)`` for ``Bd``, which we take to be a typo
         since eq. 2.31 has ``B_ds`` there).
+
+    Raises
+    ------
+    InputError, DimensionError
+        Non-numeric matrices, or shapes that do not fit.
+
+    Examples
+    --------
+    >>> Aa, Ba, Ca = augment_disturbance_state([[1.0]], [[1.0]], [[1.0]], [[0.5]], [[1.0]], [[2.0]])
+    >>> Aa.shape, Ba.shape
+    ((2, 2), (2, 2))
     """
     A, B, C = _abc(A, B, C)
     n, m = B.shape

@@ -62,6 +62,22 @@ class GohParameters:
         Sampling time used for the discrete model (Section 2.5.1: 40e-6 s).
     tpi
         Tracks per inch (listing A.1: 17500).
+
+    Raises
+    ------
+    InputError
+        A non-numeric, non-finite or improper transfer function, or ``ts`` /
+        ``tpi`` not positive.
+
+    Examples
+    --------
+    >>> p = GohParameters()
+    >>> p.den[:3], p.ts
+    ((1.0, 1596.2, 97631000.0), 4e-05)
+    >>> GohParameters(num=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0))
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: GohParameters: the transfer function must be proper; num has degree 5 but den has degree 4
     """
 
     num: tuple[float, ...] = (4.3817e10, 4.3247e15)
@@ -116,6 +132,17 @@ def goh_plant(p: GohParameters | None = None) -> "control.StateSpace":  # noqa: 
     -------
     control.StateSpace
         Continuous system (4 states, 1 input, 1 output, position in tracks).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a GohParameters (or ``ts`` is not a positive number).
+
+    Examples
+    --------
+    >>> sys = goh_plant()
+    >>> sys.nstates, sys.isctime()
+    (4, True)
     """
     return statespace(*goh_matrices(p))
 
@@ -131,6 +158,23 @@ def goh_matrices(p: GohParameters | None = None, *, ts: float | None = None) -> 
     >>> A, B, C, D = goh_matrices()
     >>> A.shape, B.shape
     ((4, 4), (4, 1))
+
+    Parameters
+    ----------
+    p
+        :class:`GohParameters`; the thesis values by default.
+    ts
+        Sampling time (s) for the ZOH discretization; continuous when None.
+
+    Returns
+    -------
+    (A, B, C, D)
+        float arrays (4x4, 4x1, 1x4, 1x1).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a GohParameters or ``ts`` is not positive.
     """
     from ..lti import tf2ss  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
 
@@ -159,6 +203,17 @@ def goh_plant_discrete(p: GohParameters | None = None, *, ts: float | None = Non
     -------
     control.StateSpace
         Discrete system with ``dt = ts``; C and D unchanged.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a GohParameters (or ``ts`` is not a positive number).
+
+    Examples
+    --------
+    >>> sys = goh_plant_discrete()
+    >>> sys.dt, sys.nstates
+    (4e-05, 4)
     """
     p = GohParameters() if p is None else p
     ts = p.ts if ts is None else check_positive("goh_plant_discrete", "ts", ts)
@@ -206,6 +261,21 @@ class DiskDriveParameters:
         Sampling time in seconds (> 0).
     tpi
         Tracks per inch (> 0).
+
+    Raises
+    ------
+    InputError
+        A parameter that is not a finite number of the stated sign.
+
+    Examples
+    --------
+    >>> p = DiskDriveParameters()
+    >>> round(p.gain / 1e15, 2)
+    3.91
+    >>> DiskDriveParameters(J=-1)
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: DiskDriveParameters.J must be > 0; got -1.0
     """
 
     J: float = 5e-5
@@ -257,6 +327,22 @@ def disk_drive_plant(p: DiskDriveParameters | None = None):
     -------
     control.StateSpace
         Continuous system, 4 states, input current (A), output position (in).
+
+    Parameters
+    ----------
+    p
+        :class:`DiskDriveParameters`; the thesis values by default.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a DiskDriveParameters (or ``ts`` is not a positive number).
+
+    Examples
+    --------
+    >>> sys = disk_drive_plant()
+    >>> sys.nstates, float(sys.B[3, 0]) > 3e15
+    (4, True)
     """
     return statespace(*disk_drive_matrices(p))
 
@@ -271,6 +357,23 @@ def disk_drive_matrices(p: DiskDriveParameters | None = None, *, ts: float | Non
     >>> A, B, C, D = disk_drive_matrices()
     >>> float(B[3, 0]) > 1e15
     True
+
+    Parameters
+    ----------
+    p
+        :class:`DiskDriveParameters`; the thesis values by default.
+    ts
+        Sampling time (s) for the ZOH discretization; continuous when None.
+
+    Returns
+    -------
+    (A, B, C, D)
+        float arrays (4x4, 4x1, 1x4, 1x1).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a DiskDriveParameters or ``ts`` is not positive.
     """
     p = DiskDriveParameters() if p is None else p
     if not isinstance(p, DiskDriveParameters):
@@ -298,6 +401,29 @@ def disk_drive_plant_discrete(p: DiskDriveParameters | None = None, *, ts: float
 
     Note that the printed eq. (5.8) is 10x too small (ERRATA.md); this
     function returns the exact ZOH ``B``.
+
+    Parameters
+    ----------
+    p
+        :class:`DiskDriveParameters`; the thesis values by default.
+    ts
+        Sampling time; ``p.ts`` (40e-6 s) by default.
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete system with ``dt = ts``; C and D unchanged.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a DiskDriveParameters (or ``ts`` is not a positive number).
+
+    Examples
+    --------
+    >>> sys = disk_drive_plant_discrete()
+    >>> sys.dt, sys.nstates
+    (4e-05, 4)
     """
     p = DiskDriveParameters() if p is None else p
     ts = p.ts if ts is None else check_positive("disk_drive_plant_discrete", "ts", ts)
@@ -308,6 +434,27 @@ def disk_drive_transfer_function(p: DiskDriveParameters | None = None) -> tuple[
     """``(num, den)`` of eq. (5.2) (with the eq. 5.1 numerator), highest power first.
 
     ``num = Kt r [a, b, 1]``, ``den = [J c, J d, J, mu, 0]``.
+
+    Parameters
+    ----------
+    p
+        :class:`DiskDriveParameters`; the thesis values by default.
+
+    Returns
+    -------
+    (num, den)
+        1-D float arrays, highest power first.
+
+    Raises
+    ------
+    AttributeError
+        For an object that is not a DiskDriveParameters.
+
+    Examples
+    --------
+    >>> num, den = disk_drive_transfer_function()
+    >>> len(num), len(den), float(den[-1])
+    (3, 5, 0.0)
     """
     p = DiskDriveParameters() if p is None else p
     num = p.Kt * p.r * np.array([p.a, p.b, 1.0])

@@ -49,6 +49,17 @@ class RPVParameters:
         n x m input matrix (actuator lag 30 rad/s on both inputs).
     C
         p x n output matrix (listing B.1: outputs are states 2 and 4).
+
+    Raises
+    ------
+    InputError
+        Matrices that are not finite numbers; DimensionError for sizes that do not fit.
+
+    Examples
+    --------
+    >>> p = RPVParameters()
+    >>> len(p.A), len(p.B[0]), len(p.C)
+    (6, 2, 2)
     """
 
     A: tuple[tuple[float, ...], ...] = _A
@@ -86,6 +97,21 @@ def rpv_plant(p: RPVParameters | None = None):
     -------
     control.StateSpace
         6 states, 2 inputs, 2 outputs (listing B.1's 2x6 C).
+
+    Parameters
+    ----------
+    p
+        :class:`RPVParameters`; the listing B.1 values by default.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not an RPVParameters.
+
+    Examples
+    --------
+    >>> rpv_plant().nstates
+    6
     """
     return statespace(*rpv_matrices(p))
 
@@ -98,6 +124,21 @@ def rpv_matrices(p: RPVParameters | None = None) -> tuple[np.ndarray, ...]:
     >>> A, B, C, D = rpv_matrices()
     >>> A.shape, C.shape
     ((6, 6), (2, 6))
+
+    Parameters
+    ----------
+    p
+        :class:`RPVParameters`; the listing B.1 values by default.
+
+    Returns
+    -------
+    (A, B, C, D)
+        float arrays (6x6, 6x2, 2x6, 2x2).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not an RPVParameters.
     """
     p = RPVParameters() if p is None else p
     if not isinstance(p, RPVParameters):

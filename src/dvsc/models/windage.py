@@ -51,6 +51,19 @@ class WindageParameters:
         frequency, ``percent_z`` every damping ratio.
     ts
         Sampling time for the discrete model (40e-6 s).
+
+    Raises
+    ------
+    InputError
+        A frequency, damping or gain that is not a finite number of the stated sign.
+
+    Examples
+    --------
+    >>> WindageParameters().ts
+    4e-05
+    >>> m = WindageParameters.mismatched()
+    >>> (m.percent_f1, m.percent_f2, m.percent_z)
+    (0.8, 1.2, 1.2)
     """
 
     f_p1: float = 600.0
@@ -121,7 +134,29 @@ class WindageParameters:
 
 
 def windage_transfer_function(p: WindageParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """``(num, den)`` of eq. (2.58), as listing A.2 builds them (rad/s)."""
+    """``(num, den)`` of eq. (2.58), as listing A.2 builds them (rad/s).
+
+    Parameters
+    ----------
+    p
+        :class:`WindageParameters`; Table 2.1 by default.
+
+    Returns
+    -------
+    (num, den)
+        1-D float arrays, highest power first (degree 2 over degree 4).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a WindageParameters.
+
+    Examples
+    --------
+    >>> num, den = windage_transfer_function()
+    >>> len(num), len(den)
+    (3, 5)
+    """
     p = WindageParameters() if p is None else p
     if not isinstance(p, WindageParameters):
         raise InputError(f"p must be a WindageParameters; got {type(p).__name__}")
@@ -148,6 +183,16 @@ def windage_model(p: WindageParameters | None = None):
     -------
     control.StateSpace
         Continuous, 4 states, white-noise input, disturbance output (V).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a WindageParameters.
+
+    Examples
+    --------
+    >>> windage_model().nstates
+    4
     """
     return statespace(*windage_matrices(p))
 
@@ -162,6 +207,23 @@ def windage_matrices(p: WindageParameters | None = None, *, ts: float | None = N
     >>> A, B, C, D = windage_matrices()
     >>> A.shape
     (4, 4)
+
+    Parameters
+    ----------
+    p
+        :class:`WindageParameters`; Table 2.1 by default.
+    ts
+        Sampling time (s) for the ZOH discretization; continuous when None.
+
+    Returns
+    -------
+    (A, B, C, D)
+        float arrays (4x4, 4x1, 1x4, 1x1).
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a WindageParameters or ``ts`` is not positive.
     """
     from ..lti import tf2ss  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
 
@@ -178,6 +240,28 @@ def windage_model_discrete(p: WindageParameters | None = None, *, ts: float | No
     """ZOH discretization of :func:`windage_model` (listing A.1 ``c2d(Awin, Bwin, ts)``).
 
     With ``WindageParameters.mismatched()`` this is eqs. (2.60-2.62).
+
+    Parameters
+    ----------
+    p
+        :class:`WindageParameters`; Table 2.1 by default.
+    ts
+        Sampling time; ``p.ts`` (40e-6 s) by default.
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete system with ``dt = ts``.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not a WindageParameters or ``ts`` is not positive.
+
+    Examples
+    --------
+    >>> windage_model_discrete(WindageParameters.mismatched()).dt
+    4e-05
     """
     p = WindageParameters() if p is None else p
     ts = p.ts if ts is None else check_positive("windage_model_discrete", "ts", ts)
