@@ -4,31 +4,33 @@ Problem instances: the Chapter 5 plant (n = 4, alpha = -0.92, Qd = rho C'C for
 rho in {1e14, 1e16, 1e17}) and random single-input n = 8 plants. For each
 instance:
 
-* dvsc: :func:`dvsc.design.nearest_weight` (``method="constrained"``) from
-  ``(A, B, Qd, alpha)``: scaling, constraint, metric coordinates, the dual
-  Newton solve and the polish, i.e. everything up to ``Q``; timed with
-  ``engine="numba"`` (the JSON ``dvsc_s``) and ``engine="numpy"``
-  (``dvsc_numpy_s``, the default engine);
+* dvsc: the DEFAULT call :func:`dvsc.design.nearest_weight` ``(A, B, Qd, alpha)``
+  (``method="constrained"``, the one numpy engine of :mod:`dvsc.design.engine`):
+  input checks, scaling, constraint, metric coordinates, the dual Newton solve
+  and the polish, i.e. everything up to ``Q``;
 * cvxpy: the same convex problem ``min ||X - Xd||_F s.t. X >= 0, <W, X> = c``
   in the same metric coordinates (:func:`dvsc.design.weight_problem`, built
   outside the timed region, which favours cvxpy), normalised to
   ``||Xd||_F = ||W||_F = 1`` so that the solver sees well-scaled data
   (the raw Chapter 5 data span 1e-8..1e10 and Clarabel fails on them), with
-  Clarabel's tolerances tightened to 1e-10 (at 1e-12 and beyond it reports
-  "inaccurate" or fails). Timed: ``Problem.solve`` (canonicalisation + solve).
+  Clarabel's tolerances tightened to 1e-12. Timed: ``Problem.solve``
+  (canonicalisation + solve).
 
-The answers are compared in the same normalised coordinates:
-``max |X_dvsc - X_cvxpy| / max |X_cvxpy|``. On the Chapter 5 and
-rank-deficient-Qd instances the projection is degenerate (zero eigenvalues
-of ``Xd - lam W``, no strict complementarity) and Clarabel stalls near
-``sqrt(tol)`` (~1e-6) with a larger objective than ours; ``max_rel_diff``
-is therefore taken over extra non-degenerate random n = 8 instances
-(full-rank Qd, constraint active) where it converges, and the degenerate
-figure is reported beside it (``max_rel_diff_degenerate``). Printed: per-instance times and
-differences, both medians, the ratio, and as the last line one JSON object
-``{"dvsc_s", "cvxpy_s", "ratio", "max_rel_diff", ...}``.
+dvsc and cvxpy are timed alternately on each instance (so that a change of
+machine load hits both); the ratio is the median cvxpy time over the median
+dvsc time over all repetitions. The answers are compared in the same
+normalised coordinates (``max |X_dvsc - X_cvxpy| / max |X_cvxpy|``); on the
+Chapter 5 and rank-deficient-Qd instances the projection is degenerate and
+Clarabel stalls near ``sqrt(tol)``, so ``max_rel_diff`` is taken over the
+non-degenerate instances. KKT residuals of our solutions are reported in the
+metric coordinates (``kkt``: the dual solution; ``kkt_q``: the returned ``Q``
+mapped back, which adds ``cond(Ctrb)`` rounding). A second table times a
+Chapter 5 ``rho`` family (issue 11): :func:`dvsc.design.qltr_hyperplanes`,
+which starts every design from its neighbour's multiplier and Riccati
+solution, against separate :func:`dvsc.design.lqr_hyperplane` calls.
 
-Run: ``.venv/bin/python benchmarks/bench_hyperplane.py [--reps 7] [--random 8]``.
+Run: ``.venv/bin/python benchmarks/bench_hyperplane.py [--reps 15] [--random 8]``;
+the last line is one JSON object ``{"dvsc_s", "cvxpy_s", "ratio", ...}``.
 """
 
 from __future__ import annotations
@@ -41,10 +43,18 @@ import warnings
 
 import numpy as np
 
+from dvsc.design import (
+    lqr_hyperplane,
+    nearest_psd_on_hyperplane,
+    nearest_weight,
+    qltr_hyperplanes,
+    weight_problem,
+)
+from dvsc.lti import dlqe
+from dvsc.models import disk_drive_plant_discrete
+
 
 def _instances(n_random: int, seed: int):
-    from dvsc.models import disk_drive_plant_discrete
-
     s = disk_drive_plant_discrete()
     A, B, C = (np.asarray(m, dtype=float) for m in (s.A, s.B, s.C))
     for rho in (1e14, 1e16, 1e17):
@@ -76,8 +86,6 @@ def _instances(n_random: int, seed: int):
         Ct = np.column_stack([np.linalg.matrix_power(A, k) @ B[:, 0] for k in range(n)])
         if min(np.min(np.abs(ev - alpha)), np.min(np.abs(ev - 1 / alpha))) < 1e-2 or np.linalg.cond(Ct) > 1e5:
             continue
-        from dvsc.design import nearest_psd_on_hyperplane, weight_problem
-
         V = np.linalg.qr(rng.standard_normal((n, n)))[0]
         Qz = V @ np.diag(10.0 ** rng.uniform(-1, 1, n)) @ V.T  # well-conditioned in metric coordinates
         Linv = np.linalg.inv(np.column_stack([np.linalg.matrix_power(A, k) @ B[:, 0] for k in range(n)]))
@@ -97,7 +105,7 @@ TOL = 1e-12  # Clarabel: 1e-10 stops at ~1e-7 relative; 1e-12 reaches ~1e-8 (oft
 
 
 def _cvxpy_problem(Xh, Wh, ch):
-    import cvxpy as cp
+    import cvxpy as cp  # the optional dependency ([bench] extra): imported only when the benchmark runs
 
     n = Xh.shape[0]
     X = cp.Variable((n, n), symmetric=True)
@@ -105,100 +113,108 @@ def _cvxpy_problem(Xh, Wh, ch):
     return prob, X
 
 
+def _kkt(X, Xh, Wh, lam, ch):
+    S = X - (Xh - lam * Wh)
+    return max(-np.linalg.eigvalsh(X)[0], -np.linalg.eigvalsh((S + S.T) / 2)[0], abs(np.sum(X * S)),
+               abs(np.sum(Wh * X) - ch))
+
+
+def _timed(f, reps):
+    out = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        f()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def _instance_row(name, A, B, Qd, alpha, reps, opts):
+    wp = weight_problem(A, B, Qd, alpha)
+    wn = np.linalg.norm(wp.W)
+    s = max(np.linalg.norm(wp.Xd), abs(wp.c) / wn)
+    Xh, Wh, ch = wp.Xd / s, wp.W / wn, wp.c / (wn * s)
+    for _ in range(3):  # warm caches
+        nearest_weight(A, B, Qd, alpha)
+    td, tc, status, X = [], [], "", None
+    for _ in range(reps):  # alternate the two, so that load changes hit both alike
+        td += _timed(lambda: nearest_weight(A, B, Qd, alpha), 1)
+        prob, X = _cvxpy_problem(Xh, Wh, ch)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            tc += _timed(lambda: prob.solve(**opts), 1)
+        status = prob.status
+    ws = nearest_weight(A, B, Qd, alpha)
+    Xq = (wp.L_s.T @ (ws.Q * wp.T[:, None] * wp.T[None, :]) @ wp.L_s) / s  # our returned Q, same coordinates
+    core = nearest_psd_on_hyperplane(Xh, Wh, ch)
+    Xc = X.value
+    return {
+        "instance": name, "dvsc_s": statistics.median(td), "cvxpy_s": statistics.median(tc), "td": td, "tc": tc,
+        "rel_diff": float(np.max(np.abs(core.X - Xc)) / np.max(np.abs(Xc))),
+        "kkt": _kkt(core.X, Xh, Wh, core.multiplier, ch), "kkt_q": _kkt(Xq, Xh, Wh, ws.multiplier * wn / s, ch),
+        "status": status, "iterations": ws.iterations,
+        "obj_dvsc": float(np.linalg.norm(core.X - Xh)), "obj_cvxpy": float(np.linalg.norm(Xc - Xh)),
+    }
+
+
+def _family(reps):
+    """Chapter 5 rho family: qltr_hyperplanes (warm starts) against separate lqr_hyperplane calls."""
+
+    sd = disk_drive_plant_discrete()
+    A, B, C = (np.asarray(m, dtype=float) for m in (sd.A, sd.B, sd.C))
+    H = A @ dlqe(A, np.diag([0.05, 0, 0, 0]), C, np.diag([1.0, 0, 0, 0]), 1.0).M
+    rhos = np.logspace(6, 17, 23)
+    fam = min(_timed(lambda: qltr_hyperplanes(A, B, C, H, -0.92, rhos), reps))
+    sep = min(_timed(lambda: [lqr_hyperplane(A, B, r * C.T @ C, -0.92) for r in rhos], reps))
+    q = qltr_hyperplanes(A, B, C, H, -0.92, rhos)
+    diff = max(float(np.max(np.abs(d.F - lqr_hyperplane(A, B, r * C.T @ C, -0.92).F) / np.abs(d.F)))
+               for r, d in zip(rhos, q))
+    return {"family_rhos": len(rhos), "family_s": fam, "separate_s": sep, "family_speedup": sep / fam,
+            "family_max_rel_diff_F": diff}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reps", type=int, default=7, help="timed repetitions per instance (median taken)")
+    ap.add_argument("--reps", type=int, default=15, help="timed repetitions per instance (median taken)")
     ap.add_argument("--random", type=int, default=8, help="number of random n = 8 plants")
     ap.add_argument("--seed", type=int, default=2024)
     args = ap.parse_args()
 
-    import cvxpy as cp
-
-    from dvsc.design import nearest_psd_on_hyperplane, nearest_weight, weight_problem
+    import cvxpy as cp  # optional dependency, see _cvxpy_problem
 
     opts = dict(solver="CLARABEL", tol_gap_abs=TOL, tol_gap_rel=TOL, tol_feas=TOL, tol_ktratio=TOL, max_iter=1000)
-    print(f"cvxpy {cp.__version__}, solver CLARABEL, tolerances {TOL:g}; {args.reps} reps per instance")
-    print(f"{'instance':<24} {'numpy [ms]':>10} {'numba [ms]':>10} {'cvxpy [ms]':>11} {'ratio':>7} {'rel diff':>10}  status")
-    t_d, t_c, t_n, diffs, rows = [], [], [], [], []
-    t0 = time.perf_counter()
-    from dvsc.design.hyperplane import _kernels
-
-    if not _kernels():
-        raise SystemExit("numba kernels unavailable (DVSC_DESIGN_JIT=0?)")
-    _kernels()["balance"](np.eye(2), np.ones(2))
-    nearest_weight(np.diag([0.5, 0.2]), np.ones((2, 1)), np.eye(2), -0.5, engine="numba")
-    print(f"numba kernels ready in {time.perf_counter() - t0:.1f} s (compile on first use, then disk cache)")
-    for name, A, B, Qd, alpha in _instances(args.random, args.seed):
-        tn = []
-        for _ in range(args.reps):
-            t0 = time.perf_counter()
-            nearest_weight(A, B, Qd, alpha, method="constrained", engine="numpy")
-            tn.append(time.perf_counter() - t0)
-        td = []
-        for _ in range(args.reps):
-            t0 = time.perf_counter()
-            ws = nearest_weight(A, B, Qd, alpha, method="constrained", engine="numba")
-            td.append(time.perf_counter() - t0)
-        t_n.extend(tn)
-        # the same problem, in the same metric coordinates, normalised for the SDP solver
-        wp = weight_problem(A, B, Qd, alpha)
-        wn = np.linalg.norm(wp.W)
-        s = max(np.linalg.norm(wp.Xd), abs(wp.c) / wn)
-        Xh, Wh, ch = wp.Xd / s, wp.W / wn, wp.c / (wn * s)
-        Xdv = (wp.L_s.T @ (ws.Q * wp.T[:, None] * wp.T[None, :]) @ wp.L_s) / s  # dvsc's answer, same coordinates
-        core = nearest_psd_on_hyperplane(Xh, Wh, ch).X  # (and the un-polished core solution)
-        tc, status = [], ""
-        for _ in range(args.reps):
-            prob, X = _cvxpy_problem(Xh, Wh, ch)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                t0 = time.perf_counter()
-                prob.solve(**opts)
-                tc.append(time.perf_counter() - t0)
-            status = prob.status
-        Xc = X.value
-        # the same problem: our z-coordinate solution against cvxpy's; diff_q: our returned Q (polished
-        # for accuracy in the plant's scaled x-coordinates) mapped into z, which adds cond(Ctrb) rounding
-        diff = float(np.max(np.abs(core - Xc)) / np.max(np.abs(Xc)))
-        diff_q = float(np.max(np.abs(Xdv - Xc)) / np.max(np.abs(Xc)))
-        lam = nearest_psd_on_hyperplane(Xh, Wh, ch).multiplier
-        S = core - (Xh - lam * Wh)
-        kkt = max(-np.linalg.eigvalsh(core)[0], -np.linalg.eigvalsh((S + S.T) / 2)[0], abs(np.sum(core * S)),
-                  abs(np.sum(Wh * core) - ch))
-        md, mc = statistics.median(td), statistics.median(tc)
-        t_d.extend(td)
-        t_c.extend(tc)
-        diffs.append(diff)
-        obj_d, obj_c = np.linalg.norm(core - Xh), np.linalg.norm(Xc - Xh)
-        rows.append({"instance": name, "dvsc_s": md, "cvxpy_s": mc, "rel_diff": diff, "rel_diff_q": diff_q, "kkt": kkt,
-                     "status": status, "obj_dvsc": obj_d, "obj_cvxpy": obj_c,
-                     "con_dvsc": abs(np.sum(Wh * Xdv) - ch), "con_cvxpy": abs(np.sum(Wh * Xc) - ch)})
-        print(f"{name:<24} {statistics.median(tn) * 1e3:10.3f} {md * 1e3:10.3f} {mc * 1e3:11.3f} {mc / md:7.1f} {diff:10.2e}  {status}"
-              f" (obj dvsc {obj_d:.12g}, cvxpy {obj_c:.12g}; our KKT residual {kkt:.1e}; Q-map diff {diff_q:.1e})")
-    dvsc_s = statistics.median(t_d)
-    numpy_s = statistics.median(t_n)
-    cvxpy_s = statistics.median(t_c)
+    print(f"cvxpy {cp.__version__}, solver CLARABEL, tolerances {TOL:g}; {args.reps} reps per instance, alternated")
+    print(f"{'instance':<24} {'dvsc [ms]':>10} {'cvxpy [ms]':>11} {'ratio':>7} {'rel diff':>10} {'KKT':>8} "
+          f"{'KKT(Q)':>8} {'its':>4}  status")
+    rows = []
+    for inst in _instances(args.random, args.seed):
+        r = _instance_row(*inst, args.reps, opts)
+        rows.append(r)
+        print(f"{r['instance']:<24} {r['dvsc_s'] * 1e3:10.3f} {r['cvxpy_s'] * 1e3:11.3f} "
+              f"{r['cvxpy_s'] / r['dvsc_s']:7.1f} {r['rel_diff']:10.2e} {r['kkt']:8.1e} {r['kkt_q']:8.1e} "
+              f"{r['iterations']:4d}  {r['status']}")
+    dvsc_s = statistics.median([t for r in rows for t in r["td"]])
+    cvxpy_s = statistics.median([t for r in rows for t in r["tc"]])
     ratio = cvxpy_s / dvsc_s
     nondeg = [r["rel_diff"] for r in rows if r["instance"].startswith("nondegenerate")]
     degen = [r["rel_diff"] for r in rows if not r["instance"].startswith("nondegenerate")]
-    max_rel = max(nondeg) if nondeg else max(diffs)
-    print(f"median dvsc (numba engine) {dvsc_s * 1e3:.3f} ms; numpy engine {numpy_s * 1e3:.3f} ms")
-    print(f"median cvxpy {cvxpy_s * 1e3:.3f} ms")
-    print(f"ratio (cvxpy/dvsc numba) {ratio:.1f}x; (cvxpy/dvsc numpy) {cvxpy_s / numpy_s:.1f}x")
     within = sum(d <= 1e-8 for d in nondeg)
-    print(f"max relative difference, non-degenerate instances: {max_rel:.2e} ({within}/{len(nondeg)} within 1e-8; "
-          f"cvxpy's accuracy, not ours, limits this: see the KKT residuals)")
-    print(f"max relative difference, degenerate instances (Chapter 5 and rank-deficient Qd; cvxpy stalls "
-          f"near sqrt(tol) and its objective is larger than ours): {max(degen):.2e}")
+    print(f"median dvsc (default call, numpy engine) {dvsc_s * 1e6:.1f} us; median cvxpy {cvxpy_s * 1e3:.3f} ms")
+    print(f"ratio (cvxpy / dvsc) {ratio:.1f}x")
+    print(f"max relative difference, non-degenerate instances: {max(nondeg):.2e} ({within}/{len(nondeg)} within "
+          f"1e-8; cvxpy's accuracy, not ours, limits this: see the KKT residuals)")
+    print(f"max relative difference, degenerate instances (Chapter 5, rank-deficient Qd): {max(degen):.2e}")
     worse = [r["instance"] for r in rows if r["obj_dvsc"] > r["obj_cvxpy"] * (1 + 1e-12)]
-    print("instances where cvxpy found a smaller objective (by > 1e-12 relative):", ", ".join(worse) if worse else "none")
-    print(f"largest KKT residual of our solutions: {max(r['kkt'] for r in rows):.1e}")
-    print(json.dumps({"dvsc_s": dvsc_s, "cvxpy_s": cvxpy_s, "ratio": ratio, "max_rel_diff": max_rel,
-                      "max_rel_diff_degenerate": max(degen), "dvsc_numpy_s": numpy_s,
-                      "ratio_numpy": cvxpy_s / numpy_s, "engine": "numba", "instances": len(rows),
-                      "reps": args.reps, "solver": "CLARABEL", "solver_tol": TOL,
-                      "max_kkt_residual": max(r["kkt"] for r in rows),
-                      "nondegenerate_within_1e-8": f"{within}/{len(nondeg)}"}))
+    print("instances where cvxpy found a smaller objective (by > 1e-12 relative):", ", ".join(worse) or "none")
+    kkt, kkt_q = max(r["kkt"] for r in rows), max(r["kkt_q"] for r in rows)
+    print(f"largest KKT residual: dual solution {kkt:.1e}, returned Q mapped to z {kkt_q:.1e}")
+    fam = _family(max(3, args.reps // 5))
+    print(f"Chapter 5 rho family ({fam['family_rhos']} rhos): qltr_hyperplanes {fam['family_s'] * 1e3:.1f} ms, "
+          f"separate lqr_hyperplane calls {fam['separate_s'] * 1e3:.1f} ms ({fam['family_speedup']:.1f}x; "
+          f"F agrees to {fam['family_max_rel_diff_F']:.1e})")
+    print(json.dumps({"dvsc_s": dvsc_s, "cvxpy_s": cvxpy_s, "ratio": ratio, "max_rel_diff": max(nondeg),
+                      "max_rel_diff_degenerate": max(degen), "engine": "numpy", "instances": len(rows),
+                      "reps": args.reps, "solver": "CLARABEL", "solver_tol": TOL, "max_kkt_residual": kkt,
+                      "max_kkt_residual_q": kkt_q, "nondegenerate_within_1e-8": f"{within}/{len(nondeg)}", **fam}))
 
 
 if __name__ == "__main__":

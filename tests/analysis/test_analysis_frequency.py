@@ -209,7 +209,7 @@ def test_input_errors_name_the_argument():
     with pytest.raises(InputError, match="dt"):
         freqresp_batch(A, np.ones((3, 1)), np.ones((1, 3)), None, [1.0], dt=-1)
     with pytest.raises(DimensionError, match="H must be"):
-        target_loop(A, np.ones((1, 3)), np.ones((2, 1)), [1.0])
+        target_loop(A, np.ones((1, 3)), np.ones((2, 1)), [1.0], dt=None)
 
 
 def test_sigma_plot_draws(tmp_path):
@@ -217,13 +217,15 @@ def test_sigma_plot_draws(tmp_path):
     rng = np.random.default_rng(0)
     A, B, C, D = random_system(rng, 3, 2, 2, None)
     s = sigma(control.ss(A, B, C, D), np.logspace(-1, 2, 50), label="G")
-    ax = s.plot()
+    import matplotlib.pyplot as plt
+
+    fig = s.plot()
+    assert fig.number in plt.get_fignums()  # pyplot-managed (issue 15.3): plt.savefig sees it
+    ax = fig.axes[0]
     assert ax.get_xscale() == "log"
     assert len(ax.get_lines()) >= 2
     d = s.to_dict()
     assert len(d["sigma_db"]) == 50 and d["label"] == "G"
-    import matplotlib.pyplot as plt
-
     plt.close("all")
 
 

@@ -177,7 +177,7 @@ def test_summary_figures_and_plot():
     d = r.to_dict()
     assert len(d["sigma_E_db"]) == 200
     pytest.importorskip("matplotlib")
-    ax = r.plot()
+    ax = r.plot().axes[0]
     assert ax.get_xscale() == "log"
     import matplotlib.pyplot as plt
 

@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from dvsc.analysis import freqresp_batch, singular_values
+from dvsc.analysis import freqresp_batch, recovery_error, singular_values, target_loop
 from dvsc.design.ltr import compensator, compensator_matrices, lqg_ltr, recover_target
 from dvsc.design.target import (
     chapter5_target_filter,
@@ -29,7 +29,7 @@ def test_rpv_target_crossover_near_10_rad_s(rpv, method, ts):
     """Example 3.1: mu = 1/10^2 gives a target crossover near 10 rad/s (Figures 3.4, 3.10)."""
     A, B, C = rpv
     tf = target_filter(A, B, C, method=method, crossover=10.0, ts=ts)
-    lr = tf.loop(np.logspace(-3, 5, 400))
+    lr = target_loop(tf.A, tf.C, tf.H, np.logspace(-3, 5, 400), dt=tf.dt)
     assert 8.0 <= lr.crossover_min <= lr.crossover <= 14.0
     assert tf.mu == pytest.approx(0.01)
     assert tf.kalman.residual <= 1e-10
@@ -122,7 +122,7 @@ def test_chapter_5_target_filter_closed_form():
     assert tf.H[0, 0] == pytest.approx(h, rel=1e-12)
     # the other entries vanish relative to each state's scale (B spans 4e-4 .. 1.5e11)
     assert np.all(np.abs(tf.H[1:, 0]) <= 1e-12 * np.abs(B[1:, 0]))
-    lr = tf.loop(np.logspace(1, 6, 700))
+    lr = target_loop(tf.A, tf.C, tf.H, np.logspace(1, 6, 700), dt=tf.dt)
     assert 1000.0 <= lr.crossover <= 1300.0
     assert lr.crossover == pytest.approx(2 / Pd.dt * np.arcsin(h / 2), rel=1e-10)
     assert np.all(np.abs(tf.observer_poles) < 1)  # condition 1 of Conjecture 4.1
@@ -146,7 +146,7 @@ def test_rpv_recovery_approaches_target_as_rho_falls(rpv, method, ts):
     rhos = [1e-1, 1e-5, 1e-10, 1e-15]
     ds = recover_target(tf, rhos)
     w = np.logspace(-3, 5, 200)
-    recs = [d.recovery(w) for d in ds]
+    recs = [recovery_error(d.A, d.B, d.C, d.F, d.H, w, dt=d.dt) for d in ds]
     wct = recs[0].target_crossover
     gaps = [abs(np.log(r.compensator_crossover / wct)) for r in recs]
     errs = [r.max_relative_error_db_below_crossover for r in recs]

@@ -238,5 +238,50 @@ def test_design_lqr_hyperplane_result_dict_and_plot(plant):
     js = json.loads(json.dumps(d.to_dict()))
     assert js["method"] == "constrained" and len(js["closed_loop_poles"]) == 4
     assert len(js["closed_loop_poles"][0]) == 2  # complex as [re, im]
-    ax = d.plot()
-    assert ax.get_title().startswith("LQR hyperplane")
+    fig = d.plot()
+    assert fig.axes[0].get_title().startswith("LQR hyperplane")
+
+
+# Chapter 5 numbers of the previous wave's note (issue 3), printed there to 8-9 significant digits:
+# pinned at 3e-8 relative (half a unit in the 8th printed digit of 1.7867427e-2 is 2.8e-8), so that any
+# change of the design beyond the printing fails.
+CH5_PINNED = {
+    (1e14, "constrained"): [244.14475927, 1.7867426e-2, 6.2880247e-7, 1.4846592e-11],
+    (1e14, "least_squares"): [244.14478295, 1.7867427e-2, 6.2880249e-7, 1.4846593e-11],
+}
+CH5_G_1E14 = [0.99999999863, 5.2350610e-5, 1.1706280e-9, 1.2147751e-14]
+CH5_F1 = {1e16: 244.14475718, 1e17: 244.14475716}
+
+
+@pytest.mark.parametrize("rho,method", sorted(CH5_PINNED))
+def test_design_chapter_5_pinned_gains(plant, rho, method):
+    A, B, C = plant
+    d = lqr_hyperplane(A, B, rho * C.T @ C, ALPHA, method=method)
+    assert d.F[0] == pytest.approx(CH5_PINNED[rho, method], rel=3e-8)
+    if method == "constrained":
+        assert d.G == pytest.approx(CH5_G_1E14, rel=3e-8)
+    # closed-loop poles -0.92, -0.1154, -0.0898 and one near 0 (-5.9e-8 at rho = 1e14)
+    assert np.sort(d.closed_loop_poles.real) == pytest.approx([-0.92, -0.1154, -0.0898, -5.9e-8], rel=2e-2)
+
+
+@pytest.mark.parametrize("rho", sorted(CH5_F1))
+def test_design_chapter_5_pinned_f1(plant, rho):
+    A, B, C = plant
+    assert lqr_hyperplane(A, B, rho * C.T @ C, ALPHA).F[0, 0] == pytest.approx(CH5_F1[rho], rel=2e-10)
+
+
+def test_design_chapter_5_rho_family_warm_starts_agree(plant):
+    # qltr_hyperplanes starts each rho from its neighbour (dual multiplier and rescaled Riccati
+    # solution): the same designs as separate cold calls, to rounding, on an 8-point family
+    from dvsc.lti import dlqe
+
+    A, B, C = plant
+    H = A @ dlqe(A, np.diag([0.05, 0, 0, 0]), C, np.diag([1.0, 0, 0, 0]), 1.0).M
+    rhos = np.logspace(6, 17, 8)
+    fam = qltr_hyperplanes(A, B, C, H, ALPHA, rhos)
+    for rho, d in zip(rhos, fam):
+        cold = lqr_hyperplane(A, B, rho * C.T @ C, ALPHA)
+        assert np.max(np.abs(d.F - cold.F) / np.abs(cold.F)) < 1e-9
+        assert d.riccati_residual < 1e-14
+    one = lqr_hyperplane(A, B, 1e15 * C.T @ C, ALPHA, start=fam[-3])
+    assert np.max(np.abs(one.F - lqr_hyperplane(A, B, 1e15 * C.T @ C, ALPHA).F) / np.abs(one.F)) < 1e-9

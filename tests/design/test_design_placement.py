@@ -68,5 +68,5 @@ def test_design_placement_hyperplane_errors(goh):
 def test_design_placement_hyperplane_plot(goh):
     A, B = goh
     d = placement_hyperplane(A, B, CPOLE, CPOLE[3].real)
-    ax = d.plot()
-    assert len(ax.lines) >= 3
+    fig = d.plot()
+    assert len(fig.axes[0].lines) >= 3

@@ -17,7 +17,7 @@ from scipy.linalg import expm
 
 from dvsc.errors import DimensionError, InputError
 from dvsc.lti import c2d, c2d_delay, c2d_sys, state_scaling, van_loan
-from dvsc.lti.discretize import expm1_scaled
+from dvsc.lti import expm1_scaled
 
 MODELS = continuous_models()
 

@@ -136,7 +136,7 @@ def test_kalman_errors():
     with pytest.raises(DimensionError, match="C has 3 columns; A is 2x2, so C needs 2 columns"):
         dlqe(A, np.eye(2), np.ones((1, 3)), np.eye(2), 1.0)
     with pytest.raises(InputError, match="R must be positive definite"):
-        dlqe(np.diag([0.5, 0.2]), np.eye(2), C, np.eye(2), 0.0)
+        lqe(np.diag([0.5, 0.2]), np.eye(2), C, np.eye(2), 0.0)
     with pytest.raises(InputError, match="ts must be > 0"):
         lqed(A, np.eye(2), C, np.eye(2), 1.0, 0.0)
 
@@ -148,8 +148,20 @@ def test_noise_covariance_checks():
         dlqe(A, np.eye(2), C, np.array([[1.0, 0.5], [0.0, 1.0]]), 1.0)
     with pytest.raises(InputError, match=r"Q \(process noise covariance\) must be positive semi-definite"):
         lqe(-np.eye(2), np.eye(2), C, np.diag([1.0, -2.0]), 1.0)
-    with pytest.raises(InputError, match="R must be positive definite; its smallest eigenvalue is -1"):
+    with pytest.raises(InputError, match="R must be positive semi-definite; its smallest eigenvalue is -1"):
         dlqe(A, np.eye(2), C, np.eye(2), -1.0)
+
+
+def test_dlqe_perfect_measurement():
+    """R = 0 (a noise-free measurement) is allowed in dlqe when C P C' + R > 0: the filter then
+    trusts the measurement completely, M C = I on the measured direction."""
+    A = np.diag([0.5, 0.2])
+    C = np.array([[0.0, 1.0]])
+    k = dlqe(A, np.eye(2), C, np.eye(2), 0.0)
+    np.testing.assert_allclose(C @ k.M, [[1.0]], rtol=1e-14)
+    S = C @ k.P @ C.T
+    P_next = A @ k.P @ A.T - A @ k.P @ C.T @ np.linalg.solve(S, C @ k.P @ A.T) + np.eye(2)
+    np.testing.assert_allclose(P_next, k.P, rtol=1e-14, atol=1e-15)
 
 
 def test_agrees_with_python_control_where_it_is_right():

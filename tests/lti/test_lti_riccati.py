@@ -177,23 +177,40 @@ def test_unobservable_mode_on_unit_circle_named():
     th = 0.3
     A = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
     B = np.array([[0.0], [1.0]])
-    with pytest.raises(RiccatiError, match="unit circle and is unobservable"):
+    with pytest.raises(RiccatiError, match="lies on the unit circle and is unobservable from Q"):
         dare(A, B, np.zeros((2, 2)), np.eye(1))
 
 
 def test_weight_errors():
     A = np.array([[1.1, 1.0], [0.0, 0.9]])
     B = np.array([[0.0], [1.0]])
-    with pytest.raises(InputError, match=r"R must be positive definite; its smallest eigenvalue is -1"):
+    with pytest.raises(InputError, match=r"R must be positive semi-definite; its smallest eigenvalue is -1"):
         dlqr(A, B, np.eye(2), -1.0)
-    with pytest.raises(InputError, match="R must be positive definite"):
-        dlqr(A, np.hstack([B, B]), np.eye(2), np.diag([1.0, 0.0]))
-    with pytest.raises(InputError, match="Q must be positive semi-definite; its smallest eigenvalue is -1"):
-        dlqr(A, B, np.diag([1.0, -1.0]), 1.0)
+    with pytest.raises(InputError, match=r"R must be positive definite; its smallest eigenvalue is 0"):
+        lqr(A, np.hstack([B, B]), np.eye(2), np.diag([1.0, 0.0]))
     with pytest.raises(InputError, match="Q must be symmetric"):
         dlqr(A, B, np.array([[1.0, 1.0], [0.0, 1.0]]), 1.0)
-    with pytest.raises(InputError, match=r"\[\[Q, N\], \[N', R\]\] must be positive semi-definite"):
-        dlqr(A, B, np.eye(2), 1.0, N=np.array([[2.0], [0.0]]))
+    with pytest.raises(InputError, match="R must be symmetric"):
+        dare(A, np.hstack([B, B]), np.eye(2), np.array([[1.0, 1.0], [0.0, 1.0]]))
+
+
+def test_indefinite_weights_and_singular_R_are_solved():
+    """Q need not be PSD and R may be singular when R + B'XB > 0 (CAREX 3/4/11, DAREX 3/4 are the
+    published cases; here small ones whose stabilizing solution is checked through its definition)."""
+    A = np.array([[1.1, 1.0], [0.0, 0.9]])
+    B = np.array([[0.0], [1.0]])
+    Q = np.diag([1.0, -1.0])
+    res = dlqr(A, B, Q, 1.0)
+    assert res.residual <= 1e-15 and np.max(np.abs(res.poles)) < 1
+    G = 1.0 + B.T @ res.P @ B
+    np.testing.assert_allclose(res.K, np.linalg.solve(G, B.T @ res.P @ A), rtol=1e-13)
+    # singular R: two identical inputs, R = diag(1, 0); R + B'XB is positive definite
+    B2 = np.hstack([B, B])
+    res2 = dlqr(A, B2, np.eye(2), np.diag([1.0, 0.0]))
+    assert res2.residual <= 1e-15 and np.max(np.abs(res2.poles)) < 1
+    # [[Q, N], [N', R]] indefinite: still the stabilizing solution (completion of squares)
+    res3 = dlqr(A, B, np.eye(2), 1.0, N=np.array([[2.0], [0.0]]))
+    assert res3.residual <= 1e-15 and res3.stability_margin > 0
 
 
 def test_shape_and_finiteness_errors():
@@ -230,7 +247,8 @@ def test_care_dare_return_checked_solutions():
 
 def test_fallback_solvers_agree_with_scipy():
     """The doubling (DARE) and Bass + Kleinman (CARE) fallbacks, used when SciPy's ordered QZ fails."""
-    from dvsc.lti.riccati import _kleinman, _sda
+    from dvsc.lti._are_checks import check_problem
+    from dvsc.lti._are_solve import _kleinman, _sda, scale_problem
 
     rng = np.random.default_rng(5)
     for _ in range(5):
@@ -241,10 +259,12 @@ def test_fallback_solvers_agree_with_scipy():
         R = np.diag([1.0, 2.0])
         N = 0.1 * rng.standard_normal((n, m))
         Ad = A / np.max(np.abs(np.linalg.eigvals(A))) * 1.2
-        Xd = sla.solve_discrete_are(Ad, B, Q, R, s=N)
-        np.testing.assert_allclose(_sda(Ad, B, Q, R, N), Xd, rtol=1e-9, atol=1e-12)
-        Xc = sla.solve_continuous_are(A, B, Q, R, s=N)
-        np.testing.assert_allclose(_kleinman(A, B, Q, R, N), Xc, rtol=1e-9, atol=1e-12)
+        for disc, AA, fallback in ((True, Ad, _sda), (False, A, _kleinman)):
+            s = scale_problem(check_problem(AA, B, Q, R, N, complex_ok=False))
+            X_s = fallback(s)
+            X = s.c * s.scaling.solution(X_s)
+            ref = (sla.solve_discrete_are if disc else sla.solve_continuous_are)(AA, B, Q, R, s=N)
+            np.testing.assert_allclose(X, ref, rtol=1e-9, atol=1e-12)
 
 
 def test_result_plots_and_no_matplotlib_at_import(chapter5):
@@ -262,12 +282,16 @@ def test_result_plots_and_no_matplotlib_at_import(chapter5):
     from dvsc.lti import dlqe, place
 
     A, B, C = chapter5
-    ax = dlqr(A, B, 1e14 * C.T @ C, 1.0).plot()
-    assert len(ax.lines) >= 2  # unit circle + poles
-    ax = place(A, B, [0.5, 0.6, 0.7, 0.8]).plot()
-    assert ax.get_legend() is not None
-    ax = dlqe(A, np.diag([0.05, 0, 0, 0]), C, np.diag([1.0, 0, 0, 0]), 1.0).plot()
-    assert ax.get_title().startswith("dlqe")
+    fig = dlqr(A, B, 1e14 * C.T @ C, 1.0).plot()
+    assert fig is plt.gcf()  # a pyplot-managed figure: plt.savefig sees it
+    assert len(fig.axes[0].lines) >= 2  # unit circle + poles
+    fig = place(A, B, [0.5, 0.6, 0.7, 0.8]).plot()
+    assert fig.axes[0].get_legend() is not None
+    fig = dlqe(A, np.diag([0.05, 0, 0, 0]), C, np.diag([1.0, 0, 0, 0]), 1.0).plot()
+    assert fig.axes[0].get_title().startswith("dlqe")
+    _, ax = plt.subplots()
+    assert dare(A, B, 1e14 * C.T @ C, np.eye(1)).plot(ax) is ax.figure
+    assert ax.get_title().startswith("DARE")
     plt.close("all")
 
 
@@ -278,8 +302,9 @@ def test_residual_tolerance_is_enforced(chapter5):
 
 
 def test_ill_conditioned_coordinates_get_a_hint():
-    """x = D U z with D = diag(2^k), |k| <= 20, after the rotation U: forming T^-1 A T loses
-    about cond(T)^2 eps, the residual cannot be evaluated below that, and the error says so."""
+    """x = D U z with D = diag(2^k), |k| <= 20, after the rotation U: no diagonal scaling undoes it,
+    the linearised equation's condition number exceeds 1/eps, Newton's corrections are noise,
+    and the error says so (and what to do)."""
     rng = np.random.default_rng(5)
     n = int(rng.integers(2, 7))
     A = rng.standard_normal((n, n)) / np.sqrt(n)
@@ -290,7 +315,7 @@ def test_ill_conditioned_coordinates_get_a_hint():
     S = np.diag(2.0 ** rng.integers(-20, 21, n)) @ U
     Si = np.linalg.inv(S)
     assert dlqr(A, B, Q, 1.0).residual <= 1e-14
-    with pytest.raises(RiccatiError, match="round-off floor of evaluating the residual itself"):
+    with pytest.raises(RiccatiError, match="pose it in better-conditioned state coordinates"):
         dlqr(Si @ A @ S, Si @ B, S.T @ Q @ S, 1.0)
     # the same scaling applied *after* the rotation (x = U D z) is undone exactly by dvsc's scaling
     S2 = U @ np.diag(2.0 ** rng.integers(-20, 21, n))

@@ -1,5 +1,9 @@
 """Shared fixtures: every command run once on every example file (through the CLI).
 
+``runs[(example, command)]`` is ``(result, OUT/<command>)``: each example has one ``--out``
+directory shared by its three commands (so ``simulate`` and ``sweep`` reuse the design
+``design`` stored in ``OUT/.cache``, as a user's session would).
+
 The runs are the slowest part of this area (each writes its figures), so
 ``runs`` computes an entry only when a test asks for it, once per test
 session: with pytest-xdist the workers share one folder under the session's
@@ -27,6 +31,7 @@ def cli_app():
     """A fresh typer app with this area's commands (the lead registers them on ``dvsc``)."""
     import typer
 
+    from dvsc.commands.init import register as register_init
     from dvsc.commands.project import register
 
     app = typer.Typer()
@@ -36,6 +41,7 @@ def cli_app():
         pass
 
     register(app)
+    register_init(app)
     return app
 
 
@@ -63,7 +69,7 @@ class _Runs:
         if ex not in EXAMPLE_FILES or cmd not in COMMANDS:
             raise KeyError(key)
         stem = f"{Path(ex).stem}-{cmd}"
-        d = self._root / stem
+        d = self._root / Path(ex).stem
         done = self._root / f"{stem}.json"
         with open(self._root / f"{stem}.lock", "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)  # another worker computing it: wait, then reuse
@@ -80,7 +86,7 @@ class _Runs:
                 rec = json.loads(done.read_text(encoding="utf-8"))
             finally:
                 fcntl.flock(lock, fcntl.LOCK_UN)
-        out = (CommandResult(rec["exit_code"], rec["output"], rec["exception"]), d)
+        out = (CommandResult(rec["exit_code"], rec["output"], rec["exception"]), d / cmd)
         self._memo[key] = out
         return out
 

@@ -232,7 +232,9 @@ def test_target_unreachable_kalman_noise(tmp_path):
     # noise on the position only cannot reach the velocity integrator of 1/s^2: no stabilizing filter
     p = _write(tmp_path, BASE.replace('G = "input"\nQ = 1.0', "G = [0, 1]\nQ = [1, 1]"))
     (msg,) = _problems(p)
-    assert msg.startswith(f"{p}: target: the target filter cannot be designed:")
+    # found by dvsc check without designing (a PBH test of (A, G Q^1/2) on the unit circle, issue 15.4)
+    assert msg.startswith(f"{p}: target.G: the target filter cannot be designed: the process noise G Q^(1/2) "
+                          "does not reach the mode at z = 1")
     assert "try target.G = \"input\"" in msg
 
 

@@ -1,4 +1,4 @@
-"""Plant building, diagnostics, auto-rho and robustness of dvsc.project."""
+"""Plant building, family perturbations, auto-rho, robustness and the less common file features of dvsc.project."""
 
 from __future__ import annotations
 
@@ -10,107 +10,71 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dvsc.project import (
-    auto_rho,
-    build_plant,
-    design_file,
-    modal_realization,
-    perturb_plant,
-    plant_diagnostics,
-    transmission_zeros,
-)
-from dvsc.project.schema import ModeSpec, PlantSpec
+from dvsc.project import check_file, design_file
+from dvsc.project.build import perturb, plant_of
+from dvsc.project.schema_plant import ModelPlant, ModeSpec, ModesPlant, SsPlant, TfPlant
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-
-
-def test_modal_realization_is_sum_of_modes():
-    from dvsc.analysis.frequency import freqresp_batch
-
-    modes = (ModeSpec(4e7, 0.0, 0.0), ModeSpec(1.2e7, 3200.0, 0.03), ModeSpec(8e6, 6800.0, 0.02))
-    A, B, C = modal_realization(modes)
-    w = np.logspace(2, 5, 50)
-    got = freqresp_batch(A, B, C, None, w)[:, 0, 0]
-    s = 1j * w
-    want = sum(m.gain / (s**2 + 2 * m.damping * (2 * np.pi * m.frequency_hz) * s + (2 * np.pi * m.frequency_hz) ** 2) for m in modes)
-    assert np.allclose(got, want, rtol=1e-12)
 
 
 def test_input_delay_discretization_of_an_integrator():
     # y' = u(t - tau): y(k+1) = y(k) + (ts - tau) u(k) + tau u(k-1), state [y; u(k-1)]
     ts, frac = 1e-3, 0.3
-    spec = PlantSpec(kind="tf", time="continuous", ts=ts, input_delay=frac, num=(1.0,), den=(1.0, 0.0))
-    p = build_plant(spec)
+    p = plant_of(TfPlant(kind="tf", ts=ts, input_delay=frac, num=(1.0,), den=(1.0, 0.0)))
     assert p.n == 2 and p.delay_state and p.state_names[-1] == "u(k-1)"
     assert np.allclose(p.A, [[1, frac * ts], [0, 0]], rtol=1e-14, atol=0)
     assert np.allclose(p.B[:, 0], [(1 - frac) * ts, 1], rtol=1e-14)
     assert np.array_equal(p.C, [[1.0, 0.0]])
 
 
-def test_zoh_sampling_zeros_of_triple_integrator():
-    # ZOH of 1/s^3 has zeros -2 -/+ sqrt(3) (Astrom, Hagander, Sternby): non-minimum phase after sampling
-    spec = PlantSpec(kind="tf", time="continuous", ts=0.01, num=(1.0,), den=(1.0, 0.0, 0.0, 0.0))
-    p = build_plant(spec)
-    z = np.sort(transmission_zeros(p.A, p.B, p.C, p.D).real)
-    assert np.allclose(z, [-2 - math.sqrt(3), -2 + math.sqrt(3)], rtol=1e-9)
-    d = plant_diagnostics(p)
-    assert not d.minimum_phase and d.zeros_outside.size == 1
-    assert "non-minimum phase" in d.warnings[0] and "-3.732" in d.warnings[0]
-    assert d.stabilizable and d.detectable
+def test_every_plant_kind_gives_the_same_double_integrator():
+    """tf, ss and a rigid-body mode describe 1/s^2: the same sampled frequency response."""
+    from dvsc.lti.freqresp import freqresp
+
+    ts = 1e-3
+    plants = [plant_of(TfPlant(kind="tf", ts=ts, num=(1.0,), den=(1.0, 0.0, 0.0))),
+              plant_of(SsPlant(kind="ss", ts=ts, A=((0.0, 1.0), (0.0, 0.0)), B=((0.0,), (1.0,)), C=((1.0, 0.0),))),
+              plant_of(ModesPlant(kind="modes", ts=ts, modes=(ModeSpec(gain=1.0, frequency_hz=0.0),)))]
+    w = np.logspace(-1, math.log10(math.pi / ts) - 0.01, 40)
+    ref = freqresp(plants[0].A, plants[0].B, plants[0].C, plants[0].D, w, dt=ts)
+    for p in plants[1:]:
+        got = freqresp(p.A, p.B, p.C, p.D, w, dt=ts)
+        assert np.allclose(got, ref, rtol=1e-11)  # realisations differ; the transfer function does not
 
 
 def test_chapter5_plant_zeros():
-    from dvsc.project import check_file
-
     c = check_file(EXAMPLES / "chapter5.toml")
     z = np.sort(c.diagnostics.zeros.real)
     # high-precision values (mpmath root of C (zI - A)^-1 B for the ZOH disk drive)
     assert np.allclose(z, [-9.681315688608684, -0.9871919760533025, -0.10069366592138406], rtol=1e-8)
-    assert any("outside the unit circle at -9.681" in w for w in c.warnings)
+    assert any("non-minimum phase" in w and "-9.68" in w for w in c.warnings)  # the ZOH sampling zero (Section 1.3)
 
 
-def test_perturb_plant_paths():
-    spec = PlantSpec(kind="modes", time="continuous", ts=4e-5, input_delay=0.4,
-                     modes=(ModeSpec(4e7, 0.0, 0.0), ModeSpec(1e7, 3000.0, 0.02)))
-    q = perturb_plant(spec, {"plant.modes[1].frequency_hz": 1.1, "plant.input_delay": 0.5}, "relative")
+def test_double_integrator_zero_at_minus_one_is_a_note_not_a_warning():
+    """Issue 15.7: the ZOH zero at exactly -1 of a double integrator is expected, explained once."""
+    c = check_file(EXAMPLES / "double_integrator.toml")
+    assert not any("unit circle" in w for w in c.warnings)
+    assert len([n for n in c.notes if "-1" in n]) == 1
+    assert c.summary().count("z = -1") == 1
+
+
+def test_perturb_paths():
+    spec = ModesPlant(kind="modes", ts=4e-5, input_delay=0.4,
+                      modes=(ModeSpec(gain=4e7, frequency_hz=0.0), ModeSpec(gain=1e7, frequency_hz=3000.0,
+                                                                            damping=0.02)))
+    q = perturb(spec, {"plant.modes[1].frequency_hz": 1.1, "plant.input_delay": 0.5}, "relative")
     assert q.modes[1].frequency_hz == pytest.approx(3300.0) and q.input_delay == pytest.approx(0.2)
     assert q.modes[0] == spec.modes[0]
-    q = perturb_plant(spec, {"plant.modes[0].gain": 5e7}, "absolute")
+    q = perturb(spec, {"plant.modes[0].gain": 5e7}, "absolute")
     assert q.modes[0].gain == 5e7
-    m = PlantSpec(kind="model", time="continuous", ts=4e-5, model="disk-drive")
-    q = perturb_plant(m, {"plant.parameters.J": 2.0}, "relative")
+    m = ModelPlant(kind="model", ts=4e-5, model="disk-drive")
+    q = perturb(m, {"plant.parameters.J": 2.0}, "relative")
     assert q.parameters["J"] == pytest.approx(1e-4)
-    t = PlantSpec(kind="ss", time="continuous", ts=1e-3, A=((0.0, 1.0), (0.0, 0.0)), B=((0.0,), (1.0,)), C=((1.0, 0.0),), D=((0.0,),))
-    q = perturb_plant(t, {"plant.A[0][1]": 3.0}, "absolute")
+    t = SsPlant(kind="ss", ts=1e-3, A=((0.0, 1.0), (0.0, 0.0)), B=((0.0,), (1.0,)), C=((1.0, 0.0),))
+    q = perturb(t, {"plant.A[0][1]": 3.0}, "absolute")
     assert q.A == ((0.0, 3.0), (0.0, 0.0))
-
-
-def test_auto_rho_finds_smallest_passing_rho():
-    # error falls 2 dB per decade from 0 dB at rho = 1: -20 dB is first met at rho = 1e10
-    calls = []
-
-    def ev(rho):
-        calls.append(rho)
-        return -2.0 * math.log10(rho)
-
-    r = auto_rho(ev, tolerance_db=-15.0, rho_min=1.0, rho_max=1e20, refine=8)
-    assert r.reached and r.error_db <= -15.0
-    assert r.rho == pytest.approx(10**7.5, rel=10 ** (1 / 2**8) - 1)  # to 1/256 decade
-    assert max(calls) <= 1e8 and "smallest rho" in r.message
-
-
-def test_auto_rho_reports_limiting_cause():
-    from dvsc.errors import RiccatiError
-
-    def ev(rho):
-        if rho > 1e6:
-            raise RiccatiError("no stabilizing solution")
-        return max(-10.0, -math.log10(rho))
-
-    r = auto_rho(ev, tolerance_db=-20.0, rho_min=1.0, rho_max=1e10, refine=4)
-    assert not r.reached and r.rho == 1e6 and r.error_db == -6.0
-    assert "fails for rho >= 1e+07" in r.cause and "no stabilizing solution" in r.cause
-    assert "no rho in [1, 1e+10] reaches the tolerance -20 dB" in r.message
+    with pytest.raises(ValueError):  # a perturbed plant is validated like the file's own
+        perturb(spec, {"plant.modes[0].gain": 0.0}, "relative")
 
 
 def test_resonant_auto_rho(runs):
@@ -139,7 +103,7 @@ def test_resonant_default_tolerance_not_reachable(tmp_path):
     a = run.auto
     assert not a.reached and a.tolerance_db == -20.0
     assert -19.5 < a.error_db < -18.0 and a.rho >= 1e8
-    assert "zero(s) outside the unit circle at -3.032" in a.cause
+    assert "non-minimum phase" in a.cause and "-3.03" in a.cause  # the sampling zero is named as the cause
     assert "levels off" in a.cause
 
 
@@ -158,16 +122,19 @@ def test_family_worst_member_and_stability(tmp_path):
     assert w["member"] == "num[0]=1000" and w["value"] == rb.members[2].spectral_radius
     assert rb.mean["spectral_radius"] == pytest.approx(np.mean([m.spectral_radius for m in rb.members]))
     # the nominal member is the nominal loop: the spectral radius is the slowest closed-loop pole
-    from dvsc.project.robustness import inside_layer_loop
+    from dvsc.pipeline import inside_layer_loop
 
-    Acl, _ = inside_layer_loop(run.check.plant, run.design.F, run.check.observer, True)
+    Acl, _ = inside_layer_loop(run.check.plant, run.design.F, run.observer, True)
     assert rb.members[0].spectral_radius == pytest.approx(np.max(np.abs(np.linalg.eigvals(Acl))), rel=1e-12)
 
 
+# The disk drive of Chapter 5 with the windage model of Table 2.1 as a disturbance state (eqs. 2.31-2.32).
+# (The Goh plant of Example 2.1 was used here until the Riccati certification of wave 1 refused its LQR
+# hyperplanes; the plumbing tested is the same.)
 DS_FILE = """
 [plant]
 kind = "model"
-model = "goh"
+model = "disk-drive"
 ts = 40e-6
 tpi = 17500
 
@@ -211,17 +178,18 @@ def test_lqr_hyperplane_disturbance_state_observer(tmp_path):
     from dvsc.project import simulate_file
 
     p = tmp_path / "ds.toml"
-    p.write_text(DS_FILE.replace('"LQM"', '"least_squares"'))
+    p.write_text(DS_FILE.replace('"LQM"', '"least_squares"').replace("Qd = [1e14", "Qd = [1e8"))  # Remark 5.2: < 3.3e9
     with pytest.raises(DesignFileError) as ei:
         design_file(p)
     (msg,) = ei.value.problems
     assert "hyperplane.Qd with lqr_method = 'least_squares', dvsc.alpha = -0.92: the hyperplane cannot be designed" in msg
     assert "Remark 5.2" in msg
     p.write_text(DS_FILE.replace('"LQM"', '"constrained"'))
-    sim = simulate_file(p)
-    obs = sim.design.check.observer
+    run = design_file(p)
+    obs = run.observer
     assert obs.observer.kind == "disturbance_state" and obs.observer.m == 8  # 4 plant + 4 windage states
     assert np.max(np.abs(obs.poles)) < 1
+    sim = simulate_file(p)
     r = sim.runs[0]
     assert r.result.feedforward and np.any(r.result.d_hat != 0) and np.any(r.result.d != 0)
     again = simulate_file(p)  # seeded noise: bit-for-bit repeatable
@@ -274,6 +242,7 @@ def test_readme_example_is_the_resonant_example():
     a = parse_design(doc, "README")
     b = parse_design(ex, "README")
     assert dataclasses.replace(a, source={}) == dataclasses.replace(b, source={})
+    assert "unit step" not in block  # the README shows the resonant file, not another one
 
 
 def test_placement_in_the_s_plane(tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dvsc.report import html
 from dvsc.report.html import EXAMPLE_PAGE, example_page, index_page
 
 DOC = {
@@ -37,3 +38,30 @@ def test_index_links_every_example_and_lists_differences():
     assert f'chapter-5/{EXAMPLE_PAGE}#figure-5.8' in page
     assert "Where we differ" in page and "settling 4.5 ms" in page
     assert "<th>Total</th><th></th><th>3</th><th>2</th><th>1</th>" in page
+
+
+def test_page_api_for_every_command_one_css():
+    """H6's design / simulate / sweep pages use the same writer and stylesheet."""
+    doc = html.page("dvsc design <x>", [
+        html.heading("Hyperplanes"),
+        html.table(["rho", "GM", "stable", "note"], [[1e14, 23.4, True, None], [2.0535e4, float("inf"), False, "a<b"]]),
+        html.figure("loops.png", "Loops", notes="sigma in dB"),
+        html.warnings(["zero outside the unit circle"]),
+        "plain text & more",
+    ], back=("../index.html", "all"))
+    assert doc.count("<style>") == 1 and html.CSS in doc
+    assert "<td class=\"num\">1e14</td>" in doc and "<td class=\"num\">2.05e4</td>" in doc
+    assert "<td>yes</td>" in doc and "<td>no</td>" in doc and "<td>-</td>" in doc and "inf" in doc
+    assert "a&lt;b" in doc and "plain text &amp; more" in doc and "dvsc design &lt;x&gt;" in doc
+    assert "True" not in doc and "False" not in doc
+
+
+def test_html_fragments_are_not_escaped_twice():
+    p = html.paragraph(html.Html("<b>bold</b> ") + html.code("x<y"))
+    assert p == "<p><b>bold</b> <code>x&lt;y</code></p>"
+    assert html.warnings([]) == ""
+
+
+def test_pages_are_deterministic():
+    assert example_page(DOC, summary="s") == example_page(DOC, summary="s")
+    assert index_page([DOC]) == index_page([DOC])

@@ -11,9 +11,10 @@ import pytest
 from dvsc.report import plots
 
 
-def test_importing_dvsc_reproduce_and_report_does_not_import_matplotlib():
+def test_importing_examples_and_report_does_not_import_matplotlib():
     code = (
-        "import sys, dvsc, dvsc.report, dvsc.reproduce, dvsc.commands.reproduce, dvsc.studies.section_2_1\n"
+        "import sys, dvsc, dvsc.report, dvsc.report.plots, dvsc.report.figures, dvsc.report.html, dvsc.examples\n"
+        "import dvsc.commands.reproduce, dvsc.examples.section_2_1, dvsc.examples.example_2_1\n"
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported at import time'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -77,3 +78,38 @@ def test_bode_phase_starts_on_matlab_branch():
     h = -1.0 / w**2 + 0j  # double integrator 1/(jw)^2: np.angle gives +180 deg
     _, ax_ph = plots.bode_plot([{"omega": w, "response": h}])
     np.testing.assert_allclose(ax_ph.lines[0].get_ydata(), -180.0)
+
+
+def test_backend_names_are_unique_and_cover_every_draw_module():
+    """report/plots.py star-imports every draw module: a name defined twice would shadow one silently."""
+    import importlib
+    import pkgutil
+
+    import dvsc.report
+
+    names = []
+    for info in pkgutil.iter_modules(dvsc.report.__path__):
+        if info.name.startswith("draw_"):
+            mod = importlib.import_module(f"dvsc.report.{info.name}")
+            names += list(mod.__all__)
+            assert set(mod.__all__) <= set(plots.__all__), f"plots.py does not aggregate {info.name}"
+    names += list(plots.primitives.__all__)
+    assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
+
+
+def test_legends_use_three_significant_digits():
+    """Issue 15.7: numbers in labels come from dvsc._format (one precision per figure)."""
+    fig, ax = plots.new_figure()
+    plots.sigma_plot([{"omega": [1.0, 10.0], "sv": [1.0, 0.1]}], ax=ax, nyquist=78539.81633974483)
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["Nyquist 7.85e4 rad/s"]
+    fig, ax = plots.new_figure()
+    plots.sliding_plot([0.0, 1.0], [0.0, 1.0], 4.0e-5, ax=ax)
+    assert ax.get_legend().get_texts()[0].get_text().endswith("4e-5")
+
+
+def test_time_plot_limits_and_reference_lines():
+    fig, ax = plots.new_figure()
+    plots.time_plot([{"t": [0.0, 10.0], "y": [0.0, 1.0]}], ax=ax, time_scale=1.0, xlim=(0.0, 6.0),
+                    hlines=[(1.0, "set point")], vlines=[(4.63, "settled")])
+    assert ax.get_xlim() == (0.0, 6.0)
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["set point", "settled"]

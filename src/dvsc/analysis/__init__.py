@@ -1,9 +1,11 @@
-"""Frequency-domain analysis: loops, singular values, recovery error, margins.
+"""Frequency-domain analysis: loops, singular values, recovery error, margins, sensitivities, zeros.
 
-Nothing here imports matplotlib at import time; ``.plot()`` methods import
-it lazily.
+Nothing here imports matplotlib (``.plot()`` hands the drawing to
+:mod:`dvsc.report.draw_analysis` by name) or, for small evaluations, numba.
+The batched frequency response itself is :mod:`dvsc.lti.freqresp`.
 """
 
+from .crossover import crossover_frequencies
 from .frequency import (
     FrequencyResponse,
     LoopResponse,
@@ -11,7 +13,6 @@ from .frequency import (
     SigmaResponse,
     compensator_loop,
     compensator_loop_batch,
-    crossover_frequencies,
     evaluation_points,
     freqresp,
     freqresp_batch,
@@ -22,8 +23,11 @@ from .frequency import (
     target_loop,
     target_loop_batch,
 )
-from .margins import Margins, loop_at_a_time_margins, margins
-from .recovery import ModalResidues, RecoveryResult, modal_residues, recovery_error
+from .margins import Crossing, Margins, loop_at_a_time_margins, margins
+from .modal import ModalResidues, modal_residues
+from .recovery import RecoveryResult, recovery_error
+from .sensitivity import Sensitivities, SensitivityPeak, sensitivities, sensitivity_peak
+from .zeros import ZeroInfo, classify_zeros, transmission_zeros
 
 __all__ = [
     "FrequencyResponse",
@@ -42,6 +46,7 @@ __all__ = [
     "singular_values",
     "target_loop",
     "target_loop_batch",
+    "Crossing",
     "Margins",
     "loop_at_a_time_margins",
     "margins",
@@ -49,4 +54,11 @@ __all__ = [
     "RecoveryResult",
     "modal_residues",
     "recovery_error",
+    "Sensitivities",
+    "SensitivityPeak",
+    "sensitivities",
+    "sensitivity_peak",
+    "ZeroInfo",
+    "classify_zeros",
+    "transmission_zeros",
 ]

@@ -7,10 +7,12 @@ import typer
 
 def register_all(app: typer.Typer) -> None:
     # Each command module registers its own commands; order = order in --help.
+    from . import init as _init
     from . import models as _models
     from . import project as _project
     from . import reproduce as _reproduce
 
     _reproduce.register(app)
     _project.register(app)
+    _init.register(app)
     _models.register(app)

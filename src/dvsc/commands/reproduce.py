@@ -1,19 +1,27 @@
 """``dvsc reproduce``: recompute the thesis's examples, figures and claims.
 
-The command only parses its arguments, shows progress and calls
-:func:`dvsc.reproduce.reproduce`.
+The command parses its arguments, shows progress and calls
+:func:`dvsc.examples.reproduce`. Ctrl-C at any moment gives one line and exit
+status 130 (before this command runs, :mod:`dvsc.__main__` and
+:func:`dvsc.cli.run` give the same); the output directory is left with the
+previous or the new result of each example, never a half-written one.
 """
 
 from __future__ import annotations
 
 import enum
+import signal
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
 import typer
+
+INTERRUPTED = "dvsc reproduce: interrupted; nothing half-written was left behind\n"
+EXIT_INTERRUPTED = 130
 
 
 class Target(str, enum.Enum):
@@ -33,15 +41,11 @@ class _RichProgress:
     """One spinner line per step on stderr, ticked off when the step ends."""
 
     def __init__(self, console) -> None:
-        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn  # only when shown
 
-        self._p = Progress(
-            SpinnerColumn(finished_text="[green]done[/green]"),
-            TextColumn("{task.description}"),
-            TimeElapsedColumn(),
-            console=console,
-            transient=False,
-        )
+
+        self._p = Progress(SpinnerColumn(finished_text="[green]done[/green]"), TextColumn("{task.description}"),
+                           TimeElapsedColumn(), console=console, transient=False)
 
     def __enter__(self):
         self._p.start()
@@ -75,34 +79,40 @@ class _InterruptGuard:
     """Make Ctrl-C reliable.
 
     Python drops a ``KeyboardInterrupt`` raised while it runs a weakref
-    callback or ``__del__`` (matplotlib has many), so a plain handler can be
-    swallowed. This SIGINT handler also sets a flag, and every progress step
-    re-raises at its start and end while the flag is set - in particular
-    before an example directory is renamed into place.
+    callback or ``__del__`` (matplotlib has many) and prints "Exception
+    ignored in ..." instead. This guard's SIGINT handler also sets a flag;
+    every progress step re-raises at its start and end while the flag is set,
+    and the unraisable hook keeps such a swallowed interrupt off stderr.
     """
 
     def __init__(self) -> None:
         self.interrupted = False
         self._old = None
+        self._old_hook = None
 
     def _handler(self, signum, frame):
         self.interrupted = True
         raise KeyboardInterrupt
 
-    def __enter__(self):
-        import signal
-        import threading
+    def _unraisable(self, info) -> None:
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            self.interrupted = True  # re-raised at the next step
+            return
+        assert self._old_hook is not None
+        self._old_hook(info)
 
+    def __enter__(self):
         if threading.current_thread() is threading.main_thread():
             self._old = signal.signal(signal.SIGINT, self._handler)
+        self._old_hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
         return self
 
     def __exit__(self, *exc) -> None:
-        import signal
-
         if self._old is not None:
             signal.signal(signal.SIGINT, self._old)
             self._old = None
+        if self._old_hook is not None:
+            sys.unraisablehook, self._old_hook = self._old_hook, None
 
     def check(self) -> None:
         if self.interrupted:
@@ -138,35 +148,32 @@ def reproduce(
     Writes DIR/<example>/figure-<n>.png for every numbered thesis figure,
     DIR/<example>/results.json, DIR/<example>/report.html and DIR/index.html.
     Each example directory is written atomically. Seeds are fixed, so re-runs
-    give identical results.json files.
+    give identical files.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    from rich.console import Console
-
-    from ..reproduce import reproduce as run
-
-    # soft_wrap: never break a summary line or a path at the terminal width
-    console = Console(stderr=True, highlight=False, soft_wrap=True)
     started = time.perf_counter()
     guard = _InterruptGuard()
     try:
-        with guard, (_QuietProgress() if quiet else _RichProgress(console)) as progress:
-            reports = run(target.value, out, progress=guard.wrap(progress))
+        with guard:
+            # imported when the command runs, under the guard: `dvsc --help` stays fast (issue 15.4)
+            from rich.console import Console
+
+            from .._format import quantity
+            from ..examples import reproduce as run
+
+            # soft_wrap: never break a summary line or a path at the terminal width
+            console = Console(stderr=True, highlight=False, soft_wrap=True)
+            with (_QuietProgress() if quiet else _RichProgress(console)) as progress:
+                reports = run(target.value, out, progress=guard.wrap(progress))
             guard.check()
+            if not quiet:
+                for rep in reports:
+                    agree = sum(c.verdict == "agrees" for c in rep.claims)
+                    console.print(f"{rep.key}: {len(rep.figures)} figures, {len(rep.claims)} claims ({agree} agree, "
+                                  f"{len(rep.claims) - agree} differ) -> {out / rep.key}")
+                console.print(f"report: {out / 'index.html'}  ({quantity(time.perf_counter() - started, 's')})")
     except KeyboardInterrupt:
-        sys.stderr.write("dvsc reproduce: interrupted; nothing half-written was left behind\n")
-        raise typer.Exit(code=130)
+        sys.stderr.write(INTERRUPTED)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
     except Exception as exc:  # one line, non-zero exit
         sys.stderr.write(f"dvsc reproduce: failed: {_one_line(exc)}\n")
         raise typer.Exit(code=1)
-    if not quiet:
-        elapsed = time.perf_counter() - started
-        for rep in reports:
-            agree = sum(c.verdict == "agrees" for c in rep.claims)
-            console.print(
-                f"{rep.key}: {len(rep.figures)} figures, {len(rep.claims)} claims "
-                f"({agree} agree, {len(rep.claims) - agree} differ) -> {out / rep.key}"
-            )
-        console.print(f"report: {out / 'index.html'}  ({elapsed:.1f} s)")

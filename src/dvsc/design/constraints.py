@@ -34,11 +34,11 @@ product ``dt epsilon = K - phi``.
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 from dataclasses import dataclass
-from typing import Any
+from typing import ClassVar
 
+from .._result import Result
 from .._validate import as_scalar
 from ..errors import InfeasibleError, InputError
 
@@ -64,9 +64,14 @@ _EQ = {
 }
 
 
-@dataclass(frozen=True)
-class DvscParameters:
+@dataclass(frozen=True, repr=False)
+class DvscParameters(Result):
     """The six DVSC design quantities, satisfying eqs. (2.42)-(2.47).
+
+    ``.plot()`` draws the constraint region: with ``dt`` and ``phi`` fixed,
+    ``K/phi = 1 - alpha``, ``gamma/phi = 1 + alpha`` and
+    ``epsilon dt/phi = -alpha`` against ``alpha``, the admissible range
+    ``-1 < alpha < 0`` shaded and the chosen point marked.
 
     Attributes
     ----------
@@ -84,7 +89,15 @@ class DvscParameters:
         Reaching-rate constant (> 0), ``phi = gamma + dt epsilon`` (eq. 2.44).
     given : tuple of str
         The three names that were fixed; the others were solved for.
+
+    Examples
+    --------
+    >>> p = solve_constraints(alpha=-0.92, dt=40e-6, phi=40e-6)
+    >>> p.given, max(p.residuals().values()) < 1e-15
+    (('alpha', 'dt', 'phi'), True)
     """
+
+    _plot_kind: ClassVar[str] = "dvsc_parameters"
 
     alpha: float
     dt: float
@@ -93,11 +106,6 @@ class DvscParameters:
     gamma: float
     epsilon: float
     given: tuple[str, ...] = ()
-
-    def to_dict(self) -> dict[str, Any]:
-        d = dataclasses.asdict(self)
-        d["given"] = list(self.given)
-        return d
 
     def residuals(self) -> dict[str, float]:
         """Relative residuals of eqs. (2.42)-(2.44) (all ~1e-16 for a solved set)."""

@@ -27,16 +27,27 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._result import Result
 from .._validate import as_matrix, as_vector, check_AB, check_AC
 from ..errors import DimensionError, InputError
-from .hyperplane import _Result
+from ..lti import dlqe, place, state_scaling
+from ._inputs import choice
+from ._interop import system_args
 
 __all__ = ["ScaledModel", "scale_by_max", "ObserverGain", "prediction_observer_gain", "unscale_gain"]
 
 
-@dataclass(frozen=True)
-class ScaledModel(_Result):
-    """``(A_s, B_s, C_s)`` in the coordinates ``x = M x_s`` (``M = diag(xmax)``); ``Minv = M^-1``."""
+@dataclass(frozen=True, repr=False)
+class ScaledModel(Result):
+    """``(A_s, B_s, C_s)`` in the coordinates ``x = M x_s`` (``M = diag(xmax)``); ``Minv = M^-1``.
+
+    Attributes
+    ----------
+    As, Bs, Cs : ndarray
+        The scaled model.
+    M, Minv : ndarray
+        ``diag(xmax)`` and its inverse (listing A.1's ``L``).
+    """
 
     As: np.ndarray
     Bs: np.ndarray
@@ -45,8 +56,34 @@ class ScaledModel(_Result):
     Minv: np.ndarray
 
 
+@system_args("A", "B", "C", domain="any")
 def scale_by_max(A: Any, B: Any, C: Any, xmax: Any) -> ScaledModel:
-    """State scaling by expected maxima (the listing A.1 ``scale.m`` equivalent, module docstring)."""
+    """State scaling by expected maxima (the listing A.1 ``scale.m`` equivalent, module docstring).
+
+    Parameters
+    ----------
+    A : (n, n) array_like or control.StateSpace
+        A system stands for ``A, B, C``.
+    B : (n, m) array_like
+    C : (p, n) array_like
+    xmax : (n,) array_like
+        Expected maximum of each state (> 0).
+
+    Returns
+    -------
+    ScaledModel
+
+    Raises
+    ------
+    InputError, DimensionError
+        Bad shapes, a non-positive ``xmax``.
+
+    Examples
+    --------
+    >>> sm = scale_by_max([[1.0, 2.0], [0.0, 1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [2.0, 4.0])
+    >>> sm.As.tolist()
+    [[1.0, 4.0], [0.0, 1.0]]
+    """
     A, B = check_AB(A, B)
     A, C = check_AC(A, C)
     n = A.shape[0]
@@ -67,21 +104,50 @@ def unscale_gain(Hs: Any, xmax: Any) -> np.ndarray:
 
     Listing A.1 prints the bias-estimator gain ``Hs`` in scaled coordinates;
     ``unscale_gain(Hs, max)`` is the gain for the unscaled augmented model.
+
+    Parameters
+    ----------
+    Hs : (n,) or (n, p) array_like
+    xmax : (n,) array_like
+        Expected state maxima (> 0).
+
+    Returns
+    -------
+    (n, p) ndarray
+
+    Raises
+    ------
+    InputError, DimensionError
+        Text, complex or non-finite values, a non-positive ``xmax``, shapes that do not fit.
+
+    Examples
+    --------
+    >>> unscale_gain([1.0, 2.0], [10.0, 0.5]).tolist()
+    [[10.0], [1.0]]
     """
-    Hs = np.asarray(Hs, dtype=float)
-    if Hs.ndim == 1:
-        Hs = Hs[:, None]
+    Hs = as_vector(Hs, "Hs")[:, None] if np.ndim(Hs) == 1 else as_matrix(Hs, "Hs")
     xm = as_vector(xmax, "xmax", size=Hs.shape[0])
+    if np.any(xm <= 0):
+        raise InputError(f"xmax must be positive (expected state maxima); got {xm.tolist()}")
     return Hs * xm[:, None]
 
 
-@dataclass(frozen=True)
-class ObserverGain(_Result):
+@dataclass(frozen=True, repr=False)
+class ObserverGain(Result):
     """Prediction observer gain ``H`` (n x p) with ``poles = eig(A - H C)``.
 
-    ``Hs`` is the gain in the design coordinates ``x = diag(scale) x_s``;
-    ``method`` is ``"place"`` or ``"dlqe"``; ``kalman`` holds the
-    :class:`dvsc.lti.DiscreteKalmanResult` of the scaled design for ``dlqe``.
+    Attributes
+    ----------
+    H : (n, p) ndarray
+        The gain in the original coordinates.
+    Hs : (n, p) ndarray
+        The gain in the design coordinates ``x = diag(scale) x_s``.
+    poles : (n,) complex ndarray
+    scale : (n,) ndarray
+    method : str
+        ``"place"`` or ``"dlqe"``.
+    kalman : DiscreteKalmanResult or None
+        The scaled ``dlqe`` design.
     """
 
     H: np.ndarray
@@ -92,6 +158,7 @@ class ObserverGain(_Result):
     kalman: Any = None
 
 
+@system_args("A", "C")
 def prediction_observer_gain(
     A: Any,
     C: Any,
@@ -107,7 +174,8 @@ def prediction_observer_gain(
 
     Parameters
     ----------
-    A : (n, n) array_like
+    A : (n, n) array_like or control.StateSpace
+        Discrete (augmented) model; a discrete system stands for ``A, C``.
     C : (p, n) array_like
     method : {"place", "dlqe"}
         ``"place"``: ``eig(A - H C) = poles`` (single output, by
@@ -128,10 +196,23 @@ def prediction_observer_gain(
     -------
     ObserverGain
         ``H`` in the original coordinates.
-    """
-    from ..lti import dlqe, place, state_scaling
 
+    Raises
+    ------
+    InputError, DimensionError
+        Bad shapes or values, a missing argument of the method, several
+        outputs with ``"place"``, an unknown method.
+    PlacementError, RiccatiError
+        From :func:`dvsc.lti.place` / :func:`dvsc.lti.dlqe`.
+
+    Examples
+    --------
+    >>> og = prediction_observer_gain([[1.0, 0.1], [0.0, 1.0]], [[1.0, 0.0]], method="place", poles=[0.5, 0.6])
+    >>> np.round(np.sort(og.poles.real), 10).tolist()
+    [0.5, 0.6]
+    """
     A, C = check_AC(A, C)
+    choice(method, "method", ("place", "dlqe"))
     n = A.shape[0]
     sc = np.asarray(state_scaling(A, None, C), dtype=float) if xmax is None else as_vector(xmax, "xmax", size=n)
     if np.any(sc <= 0):

@@ -26,15 +26,22 @@ directly in discrete time with ``dlqe`` (listing C.2), see
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from .._json import jsonable as _jsonable
-
+from .._json import jsonable
+from .._result import Result
+from .._tol import EPS, RICCATI_RESIDUAL_MAX
 from .._validate import as_matrix, as_positive, as_scalar, check_AB, check_AC
-from ..errors import DesignError, DimensionError, InputError
+from ..errors import DesignError, DimensionError
+from ..lti import c2d, dlqe, lqe, lqed
+from ..lti.freqresp import ReducedSystems, sigma
+from ..models import augment_integrators
+from ._inputs import choice, positive
+from ._interop import system_args
 
 __all__ = [
     "TargetFilter",
@@ -45,7 +52,18 @@ __all__ = [
     "CHAPTER5_G",
     "CHAPTER5_Q",
     "CHAPTER5_R",
+    "SINGULAR_ULPS",
+    "CROSSOVER_POINTS",
 ]
+
+#: a matrix whose reciprocal condition (or smallest/largest singular value) is below this many
+#: ulps is singular for eqs. 3.16-3.19: its inverse would carry fewer than ~13 correct digits
+SINGULAR_ULPS = 1e3
+#: default crossover grid size: at most :data:`dvsc.lti.freqresp.SMALL_POINTS` points, so that the
+#: search runs in numpy (no numba compile) before its Brent refinement
+CROSSOVER_POINTS = 64
+#: relative accuracy of a refined crossover frequency
+CROSSOVER_RTOL = 1e-12
 
 #: listing C.2: ``dlqe(A, diag([.5e-1 0 0 0]), C, diag([1e0 0 0 0]), 1)``
 CHAPTER5_G = np.diag([0.05, 0.0, 0.0, 0.0])
@@ -53,8 +71,8 @@ CHAPTER5_Q = np.diag([1.0, 0.0, 0.0, 0.0])
 CHAPTER5_R = 1.0
 
 
-@dataclass(frozen=True)
-class TargetFilter:
+@dataclass(frozen=True, repr=False)
+class TargetFilter(Result):
     """A target filter loop design ``C (sI - A)^{-1} H`` (or ``C (zI - A)^{-1} H``).
 
     Attributes
@@ -86,7 +104,15 @@ class TargetFilter:
         The ``w_c`` asked for (rad/s).
     shift : float or None
         The shift used in place of ``A^{-1}`` (see :func:`target_filter`).
+
+    Examples
+    --------
+    >>> tf = dlqe_target_filter([[1.0]], [[1.0]], [[1.0]], [[0.05]], [[1.0]], 1.0, ts=1e-3)
+    >>> round(float(tf.H[0, 0]), 7), tf.discrete, tf.to_dict()["method"]
+    (0.0487656, True, 'dlqe')
     """
+
+    _plot_kind: ClassVar[str] = "target_filter"
 
     A: np.ndarray
     B: np.ndarray
@@ -94,12 +120,12 @@ class TargetFilter:
     H: np.ndarray
     L: np.ndarray | None
     mu: float | None
-    kalman: Any = field(repr=False)
+    kalman: Any = field(repr=False, metadata={"json": False})
     discrete: bool
     ts: float | None = None
     M: np.ndarray | None = None
-    A_c: np.ndarray | None = field(default=None, repr=False)
-    B_c: np.ndarray | None = field(default=None, repr=False)
+    A_c: np.ndarray | None = field(default=None, repr=False, metadata={"json": False})
+    B_c: np.ndarray | None = field(default=None, repr=False, metadata={"json": False})
     method: str = "athans"
     crossover_request: float | None = None
     shift: float | None = None
@@ -113,49 +139,70 @@ class TargetFilter:
         """Eigenvalues of ``A - H C`` (condition 2 of Lemma 3.1 / 1 of Conjecture 4.1)."""
         return np.linalg.eigvals(self.A - self.H @ self.C)
 
-    def system(self):
+    def system(self) -> Any:
         """The target loop ``C (sI - A)^{-1} H`` as a python-control ``StateSpace``."""
+        # python-control costs ~1.3 s CPU to import (measured by the lead); only conversions need it
         import control
 
         p = self.C.shape[0]
         return control.ss(self.A, self.H, self.C, np.zeros((p, p)), self.ts if self.discrete else 0)
 
-    def plant(self):
+    def to_statespace(self) -> Any:
+        """The target loop as a python-control ``StateSpace`` (:meth:`system`)."""
+        return self.system()
+
+    def plant(self) -> Any:
         """The design plant ``(A, B, C, 0)`` as a python-control ``StateSpace``."""
-        import control
+        import control  # measured import cost, see system()
 
-        return control.ss(self.A, self.B, self.C, np.zeros((self.C.shape[0], self.B.shape[1])), self.ts if self.discrete else 0)
+        zero = np.zeros((self.C.shape[0], self.B.shape[1]))
+        return control.ss(self.A, self.B, self.C, zero, self.ts if self.discrete else 0)
 
-    def loop(self, omega: Any):
-        """:class:`dvsc.analysis.LoopResponse` of the target loop over ``omega``."""
-        from ..analysis.frequency import target_loop
+    def sigma(self, omega: Any) -> np.ndarray:
+        """Singular values of the target loop at ``omega`` (rad/s), ``(len(omega), p)`` descending."""
+        return sigma(self.A, self.H, self.C, None, omega, dt=self.dt)
 
-        return target_loop(self.A, self.C, self.H, omega, dt=self.dt, name=f"target ({self.method})")
+    def crossover(self, omega: Any = None, *, which: Literal["max", "min"] = "max") -> float:
+        """First frequency (rad/s) where the largest (``"max"``) or smallest singular value of the loop falls through 1.
+
+        Found on ``omega`` (default: :data:`CROSSOVER_POINTS` points, 1e-3
+        to 1e5 rad/s or to Nyquist) and refined by Brent's method on the
+        exact frequency response (:class:`dvsc.lti.freqresp.ReducedSystems`).
+
+        Raises
+        ------
+        DesignError
+            The singular value does not cross 1 on ``omega``.
+        """
+        choice(which, "which", ("max", "min"))
+        w = self._grid() if omega is None else np.asarray(omega, dtype=float)
+        col = 0 if which == "max" else -1
+        red = ReducedSystems(self.A, self.H, self.C, None, dt=self.dt)
+
+        def log_sv(x: float) -> float:
+            return math.log(float(np.linalg.svd(red(np.array([x]))[0], compute_uv=False)[col]))
+
+        f = np.log(self.sigma(w)[:, col])
+        down = np.flatnonzero((f[:-1] >= 0) & (f[1:] < 0))
+        if down.size == 0:
+            raise DesignError(f"the target loop's {which} singular value does not cross 1 between "
+                              f"{w[0]:.3g} and {w[-1]:.3g} rad/s; give a wider omega")
+        i = int(down[0])
+        # scipy.optimize costs ~0.15 s to import (measured by the lead); only the refinement needs it
+        from scipy.optimize import brentq
+
+        return float(brentq(log_sv, w[i], w[i + 1], rtol=CROSSOVER_RTOL))
+
+    def _grid(self) -> np.ndarray:
+        hi = 0.999 * math.pi / self.ts if self.discrete else 1e5
+        return np.logspace(-3, math.log10(hi), CROSSOVER_POINTS)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "A": _jsonable(self.A),
-            "B": _jsonable(self.B),
-            "C": _jsonable(self.C),
-            "H": _jsonable(self.H),
-            "L": _jsonable(self.L),
-            "mu": self.mu,
-            "discrete": self.discrete,
-            "ts": self.ts,
-            "M": _jsonable(self.M),
-            "method": self.method,
-            "crossover_request": self.crossover_request,
-            "shift": self.shift,
-            "riccati_residual": float(self.kalman.residual),
-            "observer_poles": _jsonable(self.observer_poles),
-        }
-
-    def plot(self, ax: Any = None, omega: Any = None) -> Any:
-        """Sigma plot of the target loop (dB vs rad/s)."""
-        if omega is None:
-            hi = np.pi / self.ts if self.discrete else 1e5
-            omega = np.logspace(-3, np.log10(hi), 400)
-        return self.loop(omega).plot(ax=ax)
+        """JSON-ready fields plus the Riccati residual and the observer poles."""
+        d = super().to_dict()
+        d["riccati_residual"] = float(self.kalman.residual)
+        d["observer_poles"] = jsonable(self.observer_poles)
+        return d
 
 
 def _inverse_or_shift(A: np.ndarray, shift: float | None) -> tuple[np.ndarray, float | None]:
@@ -163,7 +210,7 @@ def _inverse_or_shift(A: np.ndarray, shift: float | None) -> tuple[np.ndarray, f
     As = A if shift is None else A - shift * np.eye(n)
     s = np.linalg.svd(As, compute_uv=False)
     rcond = s[-1] / s[0] if s[0] > 0 else 0.0
-    if rcond < 1e3 * np.finfo(float).eps:
+    if rcond < SINGULAR_ULPS * EPS:
         ev = np.linalg.eigvals(A)
         small = ev[np.argsort(np.abs(ev))[:3]]
         if shift is None:
@@ -182,6 +229,7 @@ def _inverse_or_shift(A: np.ndarray, shift: float | None) -> tuple[np.ndarray, f
     return np.linalg.inv(As), shift
 
 
+@system_args("A", "B", "C", domain="continuous")
 def target_noise_input(
     A: Any,
     B: Any,
@@ -193,43 +241,60 @@ def target_noise_input(
 ) -> np.ndarray:
     """Fictitious noise input ``L`` of eqs. (3.16)-(3.17) or (3.19).
 
-    ``A, B, C`` are the plant's (not the augmented) matrices. With
-    ``integrators`` the result is ``[L_low; L_high]`` ((m + n) x p, integrator
-    states first as in eq. 3.8); without, ``L_high`` alone (n x p).
+    Parameters
+    ----------
+    A : (n, n) array_like or control.StateSpace
+        The continuous plant's (not the augmented) matrices; a continuous
+        system stands for ``A, B, C``.
+    B : (n, m) array_like
+    C : (p, n) array_like
+    method : {"athans", "odell"}
+    integrators : bool
+        With integrators the result is ``[L_low; L_high]`` ((m + n) x p,
+        integrator states first as in eq. 3.8); without, ``L_high`` alone (n x p).
+    shift : float, optional
+        If given, ``(A - shift I)^{-1}`` replaces ``A^{-1}`` (matching at
+        ``s = shift`` rather than ``s = 0``).
 
-    ``shift``: if given, ``(A - shift I)^{-1}`` replaces ``A^{-1}`` (matching
-    at ``s = shift`` rather than ``s = 0``). Without it a singular ``A``
-    raises :class:`DesignError`.
+    Returns
+    -------
+    ndarray
 
     Raises
     ------
+    InputError, DimensionError
+        Bad shapes or values, a discrete system, an unknown method.
     DesignError
         ``A`` singular (and no ``shift``), ``C A^{-1} B`` singular or not square,
         or ``C C'`` singular.
+
+    Examples
+    --------
+    >>> target_noise_input([[-1.0]], [[1.0]], [[2.0]], method="athans").tolist()
+    [[0.5], [0.5]]
     """
     A, B = check_AB(A, B)
     A, C = check_AC(A, C)
-    if method not in ("athans", "odell"):
-        raise InputError(f"method must be 'athans' or 'odell'; got {method!r}")
+    choice(method, "method", ("athans", "odell"))
     if shift is not None:
         shift = as_scalar(shift, "shift")
     p, m = C.shape[0], B.shape[1]
     Ainv, shift = _inverse_or_shift(A, shift)
-    need_low = integrators or method == "odell"
-    if need_low:
+    G0inv = None
+    if integrators or method == "odell":
         if p != m:
             raise DesignError(
                 f"eqs. 3.16/3.19 need a square plant (C A^-1 B invertible); the plant has {p} outputs and {m} inputs"
             )
         G0 = C @ Ainv @ B
         sv = np.linalg.svd(G0, compute_uv=False)
-        if sv[-1] <= 1e3 * np.finfo(float).eps * sv[0]:
+        if sv[-1] <= SINGULAR_ULPS * EPS * sv[0]:
             raise DesignError(
                 f"C A^-1 B is singular (singular values {np.array2string(sv, precision=3)}): the plant has a "
-                "transmission zero at s = 0" + ("" if shift is None else f" - shift {shift}") + "; eqs. 3.16/3.19 need its inverse"
+                "transmission zero at s = 0" + ("" if shift is None else f" - shift {shift}")
+                + "; eqs. 3.16/3.19 need its inverse"
             )
         G0inv = np.linalg.inv(G0)
-        L_low = -G0inv
     if method == "athans":
         CCt = C @ C.T
         if np.linalg.matrix_rank(CCt) < p:
@@ -237,11 +302,10 @@ def target_noise_input(
         L_high = C.T @ np.linalg.inv(CCt)
     else:
         L_high = Ainv @ B @ G0inv
-    if integrators:
-        return np.vstack([L_low, L_high])
-    return L_high
+    return np.vstack([-G0inv, L_high]) if integrators else L_high
 
 
+@system_args("A", "B", "C", domain="continuous")
 def target_filter(
     A: Any,
     B: Any = None,
@@ -252,7 +316,7 @@ def target_filter(
     ts: float | None = None,
     integrators: bool = True,
     shift: float | None = None,
-    tol: float = 1e-10,
+    tol: float = RICCATI_RESIDUAL_MAX,
 ) -> TargetFilter:
     """Kalman-based target filter loop (Sections 3.1.1-3.1.2, Example 3.1).
 
@@ -263,9 +327,11 @@ def target_filter(
 
     Parameters
     ----------
-    A, B, C : arrays or control.StateSpace for A
-        Continuous plant (``A`` may be a continuous ``StateSpace``, then ``B``
-        and ``C`` are taken from it and must be passed as None).
+    A : (n, n) array_like or control.StateSpace
+        Continuous plant; a continuous system (``StateSpace`` or
+        ``TransferFunction``) stands for ``A, B, C``.
+    B : (n, m) array_like
+    C : (p, n) array_like
     method : {"athans", "odell"}
     crossover : float
         Requested crossover ``w_c`` (rad/s); ``mu = 1/w_c^2``.
@@ -281,53 +347,53 @@ def target_filter(
     tol : float
         Riccati residual tolerance passed to :mod:`dvsc.lti`.
 
+    Returns
+    -------
+    TargetFilter
+
     Raises
     ------
+    InputError, DimensionError
+        Bad arguments, a discrete system.
     DesignError
         Singular ``A`` without ``shift`` and the other cases of
         :func:`target_noise_input`.
     RiccatiError
         No stabilizing filter Riccati solution (from :mod:`dvsc.lti`).
+
+    Examples
+    --------
+    >>> tf = target_filter([[-1.0]], [[1.0]], [[1.0]], method="athans", crossover=10.0)
+    >>> tf.A.shape, round(tf.crossover(), 1)
+    ((2, 2), 10.0)
     """
-    from .. import lti
-
-    if B is None and C is None and not isinstance(A, np.ndarray):
-        from .._validate import as_statespace_arrays
-
-        A, B, C, _D, dt0 = as_statespace_arrays(A, "A")
-        if dt0 is not None:
-            raise InputError("target_filter needs the continuous plant (pass ts to get the discrete design)")
+    if B is None or C is None:
+        raise DimensionError("target_filter needs A, B and C (or one continuous control system)")
     A, B = check_AB(A, B)
     A, C = check_AC(A, C)
     wc = as_positive(crossover, "crossover")
+    tol = positive(tol, "tol")
     L = target_noise_input(A, B, C, method=method, integrators=integrators, shift=shift)
-    if integrators:
-        from ..models import augment_integrators
-
-        Aa, Ba, Ca = augment_integrators(A, B, C)
-    else:
-        Aa, Ba, Ca = A, B, C
-    na = Aa.shape[0]
-    p = Ca.shape[0]
+    Aa, Ba, Ca = augment_integrators(A, B, C) if integrators else (A, B, C)
+    na, p = Aa.shape[0], Ca.shape[0]
     mu = 1.0 / wc**2
-    Q = L @ L.T
-    R = mu * np.eye(p)
+    Q, R = L @ L.T, mu * np.eye(p)
     if ts is None:
-        kal = lti.lqe(Aa, np.eye(na), Ca, Q, R, tol=tol)
+        kal = lqe(Aa, np.eye(na), Ca, Q, R, tol=tol)
         return TargetFilter(
             A=Aa, B=Ba, C=Ca, H=kal.L, L=L, mu=mu, kalman=kal, discrete=False,
             method=method, crossover_request=wc, shift=shift,
         )
     ts = as_positive(ts, "ts")
-    kal = lti.lqed(Aa, np.eye(na), Ca, Q, R, ts, tol=tol)
-    Ad, Bd = lti.c2d(Aa, Ba, ts)
-    H = Ad @ kal.M
+    kal = lqed(Aa, np.eye(na), Ca, Q, R, ts, tol=tol)
+    Ad, Bd = c2d(Aa, Ba, ts)
     return TargetFilter(
-        A=Ad, B=Bd, C=Ca, H=H, L=L, mu=mu, kalman=kal, discrete=True, ts=ts, M=kal.M,
+        A=Ad, B=Bd, C=Ca, H=Ad @ kal.M, L=L, mu=mu, kalman=kal, discrete=True, ts=ts, M=kal.M,
         A_c=Aa, B_c=Ba, method=method, crossover_request=wc, shift=shift,
     )
 
 
+@system_args("A", "B", "C", dt="ts")
 def dlqe_target_filter(
     A: Any,
     B: Any,
@@ -337,28 +403,59 @@ def dlqe_target_filter(
     R: Any,
     *,
     ts: float,
-    tol: float = 1e-10,
+    tol: float = RICCATI_RESIDUAL_MAX,
 ) -> TargetFilter:
     """Discrete target filter from ``dlqe(A, G, C, Q, R)`` with ``H = A M`` (listing C.2).
 
-    ``A, B, C`` are the discrete design plant (sampling time ``ts``).
-    """
-    from .. import lti
+    Parameters
+    ----------
+    A : (n, n) array_like or control.StateSpace
+        The discrete design plant; a discrete system stands for ``A, B, C`` and gives ``ts``.
+    B : (n, m) array_like
+    C : (p, n) array_like
+    G : (n, q) array_like
+        Process-noise input.
+    Q : (q, q) array_like
+        Process-noise covariance.
+    R : float or (p, p) array_like
+        Measurement-noise covariance (a scalar means ``R I``).
+    ts : float
+        Sampling time (s).
+    tol : float
+        Riccati residual tolerance.
 
+    Returns
+    -------
+    TargetFilter
+
+    Raises
+    ------
+    InputError, DimensionError
+        Bad arguments, a continuous system, ``ts`` contradicting the system's.
+    RiccatiError
+        From :func:`dvsc.lti.dlqe`.
+
+    Examples
+    --------
+    >>> tf = dlqe_target_filter([[1.0]], [[1.0]], [[1.0]], [[0.05]], [[1.0]], 1.0, ts=1e-3)
+    >>> round(float(tf.H[0, 0]), 7)
+    0.0487656
+    """
     A, B = check_AB(A, B)
     A, C = check_AC(A, C)
     ts = as_positive(ts, "ts")
+    tol = positive(tol, "tol")
     p = C.shape[0]
     Rm = as_matrix(R, "R")
     if Rm.shape == (1, 1) and p > 1:
         Rm = Rm[0, 0] * np.eye(p)
-    kal = lti.dlqe(A, G, C, Q, Rm, tol=tol)
-    H = A @ kal.M
+    kal = dlqe(A, G, C, Q, Rm, tol=tol)
     return TargetFilter(
-        A=A, B=B, C=C, H=H, L=None, mu=None, kalman=kal, discrete=True, ts=ts, M=kal.M, method="dlqe",
+        A=A, B=B, C=C, H=A @ kal.M, L=None, mu=None, kalman=kal, discrete=True, ts=ts, M=kal.M, method="dlqe",
     )
 
 
+@system_args("A", "C", dt="ts", extra=("B",))
 def chapter5_target_filter(A: Any, C: Any, *, B: Any | None = None, ts: float = 40e-6) -> TargetFilter:
     """The Chapter 5 target filter (Section 5.2, listing C.2).
 
@@ -368,12 +465,40 @@ def chapter5_target_filter(A: Any, C: Any, *, B: Any | None = None, ts: float = 
     with ``p^2 = q (p + 1)``, ``q = 0.05^2`` (ERRATA), so ``H = p/(1+p) e1``
     and the target loop is ``h / (z - 1)``: crossover
     ``w_c = (2/ts) asin(h/2)`` (about 1219 rad/s at ``ts = 40e-6``).
+
+    Parameters
+    ----------
+    A : (4, 4) array_like or control.StateSpace
+        The discrete disk-drive model; a discrete system stands for ``A, B, C`` and gives ``ts``.
+    C : (1, 4) array_like
+    B : (4, 1) array_like, optional
+        Kept in the result's design plant (zeros when not given).
+    ts : float
+        Sampling time (s).
+
+    Returns
+    -------
+    TargetFilter
+
+    Raises
+    ------
+    InputError, DimensionError
+        Not a 4-state model, bad shapes or values.
+    RiccatiError
+        From :func:`dvsc.lti.dlqe`.
+
+    Examples
+    --------
+    >>> from dvsc.models import disk_drive_matrices
+    >>> A, B, C, D = disk_drive_matrices(ts=40e-6)
+    >>> tf = chapter5_target_filter(A, C, B=B)
+    >>> round(float(tf.H[0, 0]), 7), round(tf.crossover(), 2)
+    (0.0487656, 1219.26)
     """
     A = as_matrix(A, "A", square=True)
     n = A.shape[0]
     C = as_matrix(C, "C", shape=(None, n))
     if n != 4:
         raise DimensionError(f"the Chapter 5 target filter is for the 4-state disk drive; A is {n}x{n}")
-    if B is None:
-        B = np.zeros((n, 1))
+    B = np.zeros((n, 1)) if B is None else as_matrix(B, "B", shape=(n, None))
     return dlqe_target_filter(A, B, C, CHAPTER5_G, CHAPTER5_Q, CHAPTER5_R, ts=ts)

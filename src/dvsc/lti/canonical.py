@@ -7,9 +7,20 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_vector
-from ..errors import InputError
+from ..errors import DimensionError, InputError
 
 __all__ = ["tf2ss"]
+
+
+def _coefficients(x: Any, name: str) -> np.ndarray:
+    """A polynomial as a 1-D coefficient vector: a list or a single row, never a column or a matrix."""
+    shape = np.shape(x) if not isinstance(x, (str, bytes)) else ()
+    if len(shape) > 2 or (len(shape) == 2 and shape[0] != 1):
+        raise DimensionError(
+            f"{name} must be one polynomial (a list or a single row of coefficients); got shape {shape}: "
+            "tf2ss is single-input single-output (a column would be read as several outputs)"
+        )
+    return as_vector(x, name)
 
 
 def tf2ss(num: Any, den: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -29,15 +40,31 @@ def tf2ss(num: Any, den: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
 
     Returns
     -------
-    A (n, n), B (n, 1), C (1, n), D (1, 1) : ndarray
+    A : (n, n) ndarray
+    B : (n, 1) ndarray
+    C : (1, n) ndarray
+    D : (1, 1) ndarray
 
     Raises
     ------
     InputError
-        If ``den`` is zero, or ``num`` has higher degree than ``den`` (improper).
+        Text, complex or non-finite coefficients; ``den`` zero; ``num`` of
+        higher degree than ``den`` (improper).
+    DimensionError
+        ``num`` or ``den`` given as a column or a matrix (several outputs):
+        this ``tf2ss`` is single-input single-output.
+
+    Examples
+    --------
+    >>> A, B, C, D = tf2ss([1.0, 2.0], [1.0, 3.0, 2.0])
+    >>> A
+    array([[-3., -2.],
+           [ 1.,  0.]])
+    >>> C, D
+    (array([[1., 2.]]), array([[0.]]))
     """
-    num = as_vector(num, "num")
-    den = as_vector(den, "den")
+    num = _coefficients(num, "num")
+    den = _coefficients(den, "den")
     nz = np.flatnonzero(den)
     if nz.size == 0:
         raise InputError("den must have a non-zero coefficient; got all zeros")

@@ -3,44 +3,47 @@
 Python equivalents of the CLI:
 
 =====================  ======================================================
-``check_file(path)``   validate (schema + feasibility) -> :class:`CheckResult`
+``check_file(path)``   validate (schema, constraints, plant) -> :class:`CheckResult`
 ``design_file(path)``  design, loops, recovery error, margins, auto-rho,
                        robustness -> :class:`DesignRun` (``out=`` writes them)
 ``simulate_file``      the file's scenarios -> :class:`SimulationRun`
 ``sweep_file``         alpha x rho grid -> :class:`SweepResult`
+``write_template``     a commented design file (``dvsc init``)
 =====================  ======================================================
 
-Lower level: :func:`load_design` / :func:`parse_design` (schema only),
-:func:`build_plant`, :func:`plant_diagnostics`, :func:`auto_rho`,
-:func:`evaluate_family`. A bad file raises
-:class:`dvsc.errors.DesignFileError` whose ``problems`` list has one message
-per problem (file, key path, value given, what was expected).
+Lower level: :func:`load_design` / :func:`parse_design` (schema only) and
+the schema's models (:class:`DesignFile` and its sections). A bad file
+raises :class:`dvsc.errors.DesignFileError` whose ``problems`` list has one
+message per problem (file, key path, value given, what was expected).
+
+Importing this package is cheap: names are loaded on first use (PEP 562),
+so that ``dvsc check`` imports the schema and the plant checks only, not the
+design, analysis and plotting code (measured: the full API pulls in
+python-control and numba, about 1.5 s CPU; the schema and the checks about 0.4 s).
 """
 
 from __future__ import annotations
 
-from .api import (
-    CheckResult,
-    DesignRun,
-    SimulationRun,
-    SweepResult,
-    check_file,
-    design_file,
-    load_design,
-    simulate_file,
-    sweep_file,
-)
-from .autorho import AutoRhoResult, auto_rho
-from .diagnostics import PlantDiagnostics, plant_diagnostics, transmission_zeros
-from .plant import SampledPlant, build_plant, modal_realization, perturb_plant
-from .robustness import MemberResult, RobustnessResult, evaluate_family
-from .schema import DEFAULT_TOLERANCE_DB, NAMED_MODELS, DesignSpec, parse_design, read_design_text
+import importlib
+from typing import Any
 
-__all__ = [
-    "CheckResult", "DesignRun", "SimulationRun", "SweepResult",
-    "check_file", "design_file", "simulate_file", "sweep_file", "load_design",
-    "parse_design", "read_design_text", "DesignSpec", "NAMED_MODELS", "DEFAULT_TOLERANCE_DB",
-    "AutoRhoResult", "auto_rho", "PlantDiagnostics", "plant_diagnostics", "transmission_zeros",
-    "SampledPlant", "build_plant", "modal_realization", "perturb_plant",
-    "MemberResult", "RobustnessResult", "evaluate_family",
-]
+_WHERE = {
+    "CheckResult": "api", "DesignRun": "api", "SimulationRun": "api", "SweepResult": "api",
+    "check_file": "api", "design_file": "api", "simulate_file": "api", "sweep_file": "api", "load_design": "api",
+    "write_template": "template", "template_text": "template", "field_reference": "reference",
+    "parse_design": "schema", "read_design_text": "schema", "DesignSpec": "schema", "DesignFile": "schema",
+    "NAMED_MODELS": "schema", "DEFAULT_TOLERANCE_DB": "schema", "LIMITS": "schema",
+}
+
+__all__ = list(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        # lazy on purpose (see the module docstring): importing dvsc.project must not import the design code
+        return getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module 'dvsc.project' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

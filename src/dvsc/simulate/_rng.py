@@ -23,7 +23,9 @@ so the slow path is a pure function of ``(stream, c)`` too.
 Stream keys ``(base, gamma)`` come from a :class:`numpy.random.SeedSequence`
 and a trajectory index (:func:`stream_keys`).
 
-The integer part is bit-exact in numpy and in the kernels; the normals
+The compiled twin (:func:`dvsc.simulate._rng_jit.zig_normal`) lives in its
+own module so that this one imports without numba. The integer part is
+bit-exact in numpy and in the kernels; the normals
 agree bit for bit on the fast path, and to the last bit of ``exp``/``log1p``
 (libm) on the rare slow path.
 """
@@ -33,9 +35,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-__all__ = ["WI", "KI", "FI", "stream_keys", "normals", "zig_normal", "mix64"]
+__all__ = ["WI", "KI", "FI", "stream_keys", "normals", "mix64"]
 
 _M64 = (1 << 64) - 1
 GOLDEN = 0x9E3779B97F4A7C15
@@ -171,68 +172,3 @@ def normals(base, gamma, c) -> np.ndarray:
             xf[i] = _slow_py(int(bf[i]), int(gf[i]), int(cf[i]), int(idf[i]), int(rf[i]), float(xf[i]))
         x = xf.reshape(x.shape)
     return x
-
-
-# ------------------------------------------------------------------ compiled
-_U30, _U27, _U31 = np.uint64(30), np.uint64(27), np.uint64(31)
-_UM1, _UM2 = np.uint64(MUL1), np.uint64(MUL2)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _mix(z):  # pragma: no cover - compiled
-    z = (z ^ (z >> _U30)) * _UM1
-    z = (z ^ (z >> _U27)) * _UM2
-    return z ^ (z >> _U31)
-
-
-@njit(cache=True, nogil=True)
-def zig_normal(base, gamma, c):  # pragma: no cover - compiled
-    """Normal number ``c`` of stream ``(base, gamma)`` (uint64); same as :func:`normals`."""
-    one = np.uint64(1)
-    z = _mix(base + gamma * (c + one))
-    idx = z & np.uint64(255)
-    r = z >> np.uint64(8)
-    rabs = (r >> one) & np.uint64(M52)
-    x = np.float64(rabs) * WI[idx]
-    if (r & one) != np.uint64(0):
-        x = -x
-    if rabs < KI[idx]:
-        return x
-    ab = _mix(base ^ np.uint64(AUX_SALT))
-    j = np.uint64(0)
-    sc = 2.0**-53
-    s64 = np.uint64(64)
-    s11 = np.uint64(11)
-    while True:
-        if idx == 0:
-            while True:
-                w1 = _mix(ab + gamma * (c * s64 + j + one))
-                w2 = _mix(ab + gamma * (c * s64 + j + np.uint64(2)))
-                j += np.uint64(2)
-                xx = -_INV_R * math.log1p(-(np.float64(w1 >> s11) * sc))
-                yy = -math.log1p(-(np.float64(w2 >> s11) * sc))
-                if yy + yy > xx * xx:
-                    if ((rabs >> np.uint64(8)) & one) != np.uint64(0):
-                        return -(ZIG_R + xx)
-                    return ZIG_R + xx
-        w = _mix(ab + gamma * (c * s64 + j + one))
-        j += one
-        if (FI[idx - 1] - FI[idx]) * (np.float64(w >> s11) * sc) + FI[idx] < math.exp(-0.5 * x * x):
-            return x
-        z = _mix(ab + gamma * (c * s64 + j + one))
-        j += one
-        idx = z & np.uint64(255)
-        r = z >> np.uint64(8)
-        rabs = (r >> one) & np.uint64(M52)
-        x = np.float64(rabs) * WI[idx]
-        if (r & one) != np.uint64(0):
-            x = -x
-        if rabs < KI[idx]:
-            return x
-
-
-@njit(cache=True, nogil=True)
-def normals_compiled(base, gamma, c0, out):  # pragma: no cover - compiled
-    """``out[i] = N(stream, c0 + i)`` (compiled; for tests and long single draws)."""
-    for i in range(out.size):
-        out[i] = zig_normal(base, gamma, c0 + np.uint64(i))

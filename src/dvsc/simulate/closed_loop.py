@@ -1,19 +1,31 @@
-"""The OBDVSC closed loop of Figure 2.8 in discrete time: ``simulate_obdvsc``.
+"""One closed-loop run: :func:`simulate_loop` (any controller) and :func:`simulate_obdvsc` (Figure 2.8).
 
-Per step ``k`` (the order the kernel and the reference loop share)::
+Signals and signs
+-----------------
+Per controller step ``k`` (time ``k ts``), in this order::
 
-    y(k)     = Cp x(k),           y_meas(k) = y(k) + v(k)
-    x_hat    = xi(k)[:n_x],       d_hat(k)  = d_row xi(k)
-    S_hat(k) = G (x_d(k) - x_hat)
-    u_c(k)   = (G (I - A) x_hat + G (x_d(k+1) - x_d(k)) + K sat(S_hat/phi)) / (G B)   (eq. 2.33)
-    u(k)     = u_c(k) - d_hat(k)  (feedforward on; eq. 2.3.3)   or  u_c(k)
-    x(k+1)   = Ap x(k) + Bp (u(k) + d(k))
-    xi(k+1)  = (Ao - Ho Co) xi(k) + Bo u(k) + Ho y_meas(k)                           (eq. 2.28)
-    x_d(k+1) = A_ref x_d(k) + B_ref r(k)                      (reference model, listings A.1/C.2)
+    y(k)      = C x(k)                         plant output (true position)
+    p(k)      = y(k) + o(k)                    position with the output disturbance o (RRO, NRRO, flutter)
+    m(k)      = p(k) + v(k)                    measured position, v = sensor noise
+    m_f(k)    = sensor_block(m)(k)             (identity without a sensor block)
+    pes(k)    = r(k) - m(k)                    position error signal as measured;  pes_true = r - p
+    DVSC (eqs. 2.28, 2.33):
+      y_meas  = m_f (tracking loop) or m_f - r (error loop, Figures 4.3 / 5.6)
+      x_hat   = xi[:n_x],  d_hat = d_row xi,  S_hat = G (x_d(k) - x_hat)
+      u_c     = (G (I - A) x_hat + G (x_d(k+1) - x_d(k)) + K sat(S_hat / phi)) / (G B)
+      u_law   = u_c - d_hat (feedforward) or u_c
+      xi(k+1) = (Ao - Ho Co) xi + Bo u_obs + Ho y_meas,  u_obs = u (default) or u_law
+      x_d(k+1)= A_ref x_d + B_ref r               (reference model, listings A.1 / C.2)
+    linear controller:  e = r - m_f;  z(k+1) = Ak z + Bk e;  u_law = Ck z + Dk e  (y_meas = m_f)
+    u(k)      = actuator_block(u_law)(k)       applied plant input (identity without a block)
+    x(k+1)    = A x + B (u + d(k))             d = input disturbance (force noise, bias)
+              = A x + B u + sum_j B_j d_j(k)   with N sub-samples per period, each held over
+                                               ts/N: B_j = Af^(N-1-j) Bf (Plant.multirate)
+    s(k)      = G (x_d(k) - x(k))              true sliding variable (when plant and model match)
 
-(The compiled single-trajectory kernel evaluates the same step with the
-algebra folded for a shorter dependency chain, see
-``dvsc.simulate._codegen._body_single``; results agree to rounding.)
+Output-side sequences given at N times the controller rate are sampled at
+the controller instants (every N-th value). All signals are scalars (single
+input, single output).
 
 Every state whose magnitude falls below ``flush`` (default 1e-280) is set
 to zero after each step. This is far below any physical signal of the thesis
@@ -29,161 +41,255 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._validate import as_positive, as_scalar, as_vector
+from .._validate import as_vector
 from ..errors import DimensionError, InputError, SimulationError
-from .loop import DvscController, Observer, Plant, as_plant
+from . import engine
+from ._prepare import check_loop, check_memory, check_steps, check_ts, initial_controller_state, merge, recording_of
+from .assemble import LoopParts, assemble, fused_terms
+from .config import DEFAULT_FLUSH, Disturbances, LoopStructure, Recording
+from .inputs import Channel, plan_setpoint, plan_signal, seed_plan
+from .loop import Observer, as_plant
+from .reference import ReferenceSignals, reference_loop
 from .results import SimulationResult, _LazyTimes
-from .signals import Disturbance, effective_seeds
 from .trajectory import ReferenceModel
 
-__all__ = ["simulate_obdvsc", "prepare_loop", "LoopArrays", "DEFAULT_FLUSH"]
-
-DEFAULT_FLUSH = 1e-280
+__all__ = ["simulate_loop", "simulate_obdvsc", "DEFAULT_FLUSH"]
 
 
-class LoopArrays:
-    """The loop flattened to float arrays (what the kernels take)."""
-
-    def __init__(self, plant: Plant, observer: Observer, controller: DvscController, *, feedforward: bool):
-        nc = controller.n
-        if observer.n_x != nc:
-            raise DimensionError(
-                f"observer estimates {observer.n_x} plant states (n_x) but the controller model has {nc} states")
-        self.Ap = np.ascontiguousarray(plant.A)
-        self.Bp = np.ascontiguousarray(plant.B)
-        self.Cp = np.ascontiguousarray(plant.C)
-        self.Aoh = np.ascontiguousarray(observer.A_obs)
-        self.Bo = np.ascontiguousarray(observer.B)
-        self.Ho = np.ascontiguousarray(observer.H)
-        self.d_row = np.ascontiguousarray(observer.d_row if feedforward else np.zeros(observer.m))
-        self.d_row_est = np.ascontiguousarray(observer.d_row)
-        self.gIA = np.ascontiguousarray(controller.G_IA)
-        self.G = np.ascontiguousarray(controller.G)
-        self.GB = controller.GB
-        self.K = controller.K
-        self.phi = controller.phi
-        self.sgn = controller.switching == "sgn"
-        self.n = plant.n
-        self.m = observer.m
-        self.nc = nc
-        self.n_x = observer.n_x
-
-
-def prepare_loop(plant: Any, observer: Observer, controller: DvscController, *, feedforward: bool = True):
-    p, dt = as_plant(plant)
-    if not isinstance(observer, Observer):
-        raise InputError(f"observer must be a dvsc.simulate.Observer; got {type(observer).__name__}")
-    if not isinstance(controller, DvscController):
-        raise InputError(f"controller must be a dvsc.simulate.DvscController; got {type(controller).__name__}")
-    return LoopArrays(p, observer, controller, feedforward=bool(feedforward)), dt
-
-
-def _setpoint(setpoint: Any, n: int) -> np.ndarray:
-    r = np.asarray(setpoint, float)
+def _setpoint_array(setpoint: Any, N: int) -> np.ndarray:
+    r = np.asarray(setpoint)
     if r.ndim == 0:
+        as_vector(setpoint, "setpoint")  # text, bool, complex refused
         # a constant set point: a read-only broadcast view (no 8 n bytes to write)
-        return np.broadcast_to(np.array(float(r)), (n,))
+        return np.broadcast_to(np.array(float(r)), (N,))
     r = as_vector(r, "setpoint")
-    if r.size != n:
-        raise InputError(f"setpoint must be a scalar or have n_steps = {n} entries; got {r.size}")
+    if r.size != N:
+        raise InputError(f"setpoint must be a scalar or have n_steps = {N} entries; got {r.size}")
     return r
 
 
-def _any_nonzero(r: np.ndarray) -> bool:
-    """``np.any(r != 0)``; a constant (zero-stride) set point is checked by its one value."""
-    if r.ndim == 1 and r.strides == (0,) and r.size:
-        return bool(r[0] != 0)
-    return bool(np.any(r != 0))
+def _signals_count(dist: Disturbances) -> int:
+    return sum(dist.input_rate if s is dist.input else (dist.output_rate if s is dist.output else 1)
+               for s in (dist.input, dist.output, dist.sensor) if s is not None)
 
 
-def _signal(sig: Any, n: int, ts: float, seed: Any, name: str) -> np.ndarray:
-    if sig is None:
-        return np.zeros(n)
-    if isinstance(sig, Disturbance):
-        return sig.sample(n, ts, seed)
-    v = as_vector(sig, name)
-    if v.size != n:
-        raise InputError(f"{name} given as an array must have n_steps = {n} entries; got {v.size}")
-    return v
-
-
-_ALL_SERIES = ("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s")
-
-
-def _signal_fused(sig: Any, n: int, ts: float, seed: Any, name: str, target: int, fused: list) -> np.ndarray:
-    """Like :func:`_signal`, but counter-stream noise terms go to ``fused`` (generated in the kernel);
-    returns the materialised rest (same seeds as ``sig.sample(n, ts, seed)``)."""
-    if sig is None:
+def _desired_states(parts: LoopParts, st: LoopStructure, r: np.ndarray, N: int):
+    """``(x_d array or None, given?)``: the explicit ``x_d`` (checked) or None."""
+    if not parts.dvsc or st.x_d is None:
         return None
-    if not (isinstance(sig, Disturbance) and sig.random):
-        return _signal(sig, n, ts, seed, name)
-    from ._rng import stream_keys
-    from .batch import _fusable, _fused_term
-    from .signals import stream_of
-
-    rest = None
-    for term, eff in effective_seeds(sig, seed):
-        src = stream_of(eff) if term.random else None
-        if term.random and _fusable(term) and src is not None:
-            b, g = stream_keys(src[0], np.array([src[1]]))
-            fused.append(_fused_term(term, target, ts, np.asarray(b, np.uint64), np.asarray(g, np.uint64)))
-            continue
-        x = term.sample(n, ts, eff)
-        rest = x if rest is None else rest + x
-    return rest
+    xd = np.asarray(st.x_d, float)
+    if xd.shape != (N + 1, parts.controller.n):
+        raise DimensionError(f"x_d must be ({N + 1}, {parts.controller.n}) (n_steps + 1 rows); got {xd.shape}")
+    if not np.all(np.isfinite(xd)):
+        raise InputError("x_d must be finite")
+    return xd
 
 
-def _reference_loop(L: LoopArrays, xd: np.ndarray, d: np.ndarray, v: np.ndarray, x0, xi0, flush):
-    """Pure-numpy step-by-step loop (the reference implementation)."""
-    N = d.size
-    n, m = L.n, L.m
-    nx = L.n_x
-    out = {k: np.zeros(N) for k in ("y", "y_meas", "u", "u_c", "d_hat", "s_hat", "s")}
-    X = np.zeros((N + 1, n))
-    XI = np.zeros((N + 1, m))
-    x = x0.copy()
-    xi = xi0.copy()
-    X[0], XI[0] = x, xi
-    same = n == L.nc
-    for k in range(N):
-        y = float(L.Cp @ x)
-        ym = y + v[k]
-        xh = xi[:nx]
-        s_hat = float(L.G @ (xd[k] - xh))
-        q = s_hat * (1.0 / L.phi)
-        if L.sgn:
-            sw = 1.0 if q > 0 else (-1.0 if q < 0 else 0.0)
+def simulate_loop(plant: Any, controller: Any, *, observer: Observer | None = None, n_steps: int,
+                  ts: float | None = None, structure: LoopStructure | None = None,
+                  disturbances: Disturbances | None = None, recording: Recording | None = None,
+                  method: Literal["kernel", "reference"] = "kernel", tpi: float | None = None,
+                  memory_limit: float | None = None) -> SimulationResult:
+    """Simulate one closed loop with a DVSC law or a linear controller (conventions: module docstring).
+
+    Parameters
+    ----------
+    plant : Plant, tuple (A, B, C) or discrete control.StateSpace / TransferFunction
+        Simulated plant (may differ from the controller's model).
+    controller : DvscController or LinearController
+    observer : Observer, optional
+        Required with a :class:`DvscController`, refused with a :class:`LinearController`.
+    n_steps : int
+        Number of controller periods.
+    ts : float, optional
+        Sample time (s); taken from the plant if it carries one (they must agree).
+    structure, disturbances, recording : LoopStructure, Disturbances, Recording, optional
+        How the loop is wired, what disturbs it, what is kept (defaults: the plain tracking loop,
+        no disturbance, every series and the states).
+    method : {"kernel", "reference"}
+        Compiled kernel (default) or the numpy reference loop (:mod:`dvsc.simulate.reference`).
+    tpi : float, optional
+        Tracks per inch, for metrics in tracks.
+    memory_limit : float, optional
+        Bytes (or a fraction of RAM below 1) this call may allocate; default
+        :func:`dvsc.simulate.config.memory_limit`.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    InputError, DimensionError
+        Bad arguments, inconsistent sizes, or a memory estimate above the limit.
+    SimulationError
+        A state became non-finite (the message names the step).
+
+    Examples
+    --------
+    >>> import control
+    >>> from dvsc.simulate import LinearController, LoopStructure
+    >>> P = control.ss([[1.0, 0.01], [0.0, 1.0]], [[5e-5], [0.01]], [[1.0, 0.0]], [[0.0]], 0.01)
+    >>> K = LinearController(control.ss([[0.0]], [[1.0]], [[-2000.0]], [[2400.0]], 0.01))  # PD
+    >>> r = simulate_loop(P, K, n_steps=300, structure=LoopStructure(setpoint=1.0), method="reference")
+    >>> round(float(r.y[-1]), 6), round(abs(float(r.pes[-1])), 6)
+    (1.0, 0.0)
+    """
+    st = LoopStructure() if structure is None else structure
+    dist = Disturbances() if disturbances is None else disturbances
+    rec = Recording() if recording is None else recording
+    for obj, cls, name in ((st, LoopStructure, "structure"), (dist, Disturbances, "disturbances"),
+                           (rec, Recording, "recording")):
+        if not isinstance(obj, cls):
+            raise InputError(f"{name} must be a dvsc.simulate.{cls.__name__}; got {type(obj).__name__}")
+    if method not in ("kernel", "reference"):
+        raise InputError(f"method must be 'kernel' or 'reference'; got {method!r}")
+    P, dt = as_plant(plant, ts=ts)
+    ts = check_ts(ts, dt, controller, st)
+    N = check_steps(n_steps)
+    parts = LoopParts(P, controller, observer, st)
+    check_loop(parts, st, dist, N, batch=False)
+    names = recording_of(rec, parts.dvsc, P.n, parts.controller.n if parts.dvsc else 0)
+    if method == "reference" and (rec.series != "all" or not rec.states):
+        raise InputError("record= and record_states=False need method='kernel'")
+    c_width = (parts.observer.m + (parts.controller.n if st.reference is not None else 0)) if parts.dvsc \
+        else parts.controller.order
+    check_memory(T=1, N=N, series=len(names), state_width=P.n + c_width, record_states=rec.states,
+                 signals=_signals_count(dist) + 1, limit=memory_limit)
+    r = _setpoint_array(st.setpoint, N)
+    xd_given = _desired_states(parts, st, r, N)
+    if parts.dvsc and st.kind == "tracking" and xd_given is None and st.reference is None and np.any(r != 0):
+        raise InputError("a nonzero setpoint needs a reference model (reference=), x_d=, or loop='error'")
+    x0 = np.zeros(P.n) if st.x0 is None else as_vector(st.x0, "x0", size=P.n)
+    c0 = initial_controller_state(parts, st.xi0)
+    xd0 = np.zeros(parts.controller.n if parts.dvsc else 0) if st.xd0 is None else \
+        as_vector(st.xd0, "xd0", size=parts.controller.n)
+    seeds = seed_plan([dist.seed], 1)
+    fuse = method == "kernel"
+    d = plan_signal(dist.input, N, ts, 1, seeds, "d", "disturbance", rate=dist.input_rate, fuse=fuse)
+    o = plan_signal(dist.output, N, ts, 1, seeds, "o", "output disturbance", decimate=dist.output_rate, fuse=fuse)
+    v = plan_signal(dist.sensor, N, ts, 1, seeds, "v", "sensor_noise", fuse=fuse)
+    info = {"method": method, "loop": st.kind, "flush": st.flush, "controller": type(controller).__name__}
+    if parts.dvsc:
+        info.update(observer=parts.observer.kind, switching=parts.controller.switching)
+    if method == "reference":
+        return _reference(parts, st, d, o, v, r, xd_given, x0, c0, xd0, N, ts, tpi, info)
+    return _kernel(parts, st, d, o, v, r, xd_given, x0, c0, xd0, N, ts, tpi, info, names, rec.states,
+                   dist.input_rate)
+
+
+def _zeros_or(ch: Channel, shape: tuple) -> np.ndarray:
+    return np.zeros(shape) if ch.shared is None else ch.shared
+
+
+def _reference(parts, st, d, o, v, r, xd_given, x0, c0, xd0, N, ts, tpi, info) -> SimulationResult:
+    rate = parts.plant.rate if d.shared is not None and d.shared.ndim == 2 else 1
+    rfull = np.array(r, float)
+    if parts.dvsc:
+        if st.kind == "error" or (xd_given is None and st.reference is None):
+            xd = np.zeros((N + 1, parts.controller.n))
+        elif xd_given is not None:
+            xd = xd_given
         else:
-            sw = 1.0 if q > 1.0 else (-1.0 if q < -1.0 else q)
-        uc = (float(L.gIA @ xh) + float(L.G @ (xd[k + 1] - xd[k])) + L.K * sw) * (1.0 / L.GB)
-        dh = float(L.d_row_est @ xi)
-        u = uc - float(L.d_row @ xi)
-        out["y"][k], out["y_meas"][k], out["u"][k], out["u_c"][k] = y, ym, u, uc
-        out["d_hat"][k], out["s_hat"][k] = dh, s_hat
-        out["s"][k] = float(L.G @ (xd[k] - x)) if same else np.nan
-        x = L.Ap @ x + L.Bp * (u + d[k])
-        xi = L.Aoh @ xi + L.Bo * u + L.Ho * ym
-        if flush > 0:
-            x[np.abs(x) < flush] = 0.0
-            xi[np.abs(xi) < flush] = 0.0
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xi))):
-            raise SimulationError(f"non-finite state in trajectory 0 at step {k + 1} (t = {(k + 1)} samples)")
-        X[k + 1], XI[k + 1] = x, xi
-    return out, X, XI
+            xd = st.reference.generate(rfull, N, xd0)
+    else:
+        xd = None
+    sig = ReferenceSignals(_zeros_or(d, (N, rate) if rate > 1 else (N,)), _zeros_or(o, (N,)), _zeros_or(v, (N,)),
+                           rfull, xd)
+    out, X, Cst = reference_loop(parts, sig, x0, c0, st.flush)
+    return _result(parts, st, out, X, Cst, xd, r, N, ts, tpi, info, None)
+
+
+def _kernel(parts, st, d, o, v, r, xd_given, x0, c0, xd0, N, ts, tpi, info, names, record_states, rate):
+    r_plan = plan_setpoint(r, N, 1)
+    p = assemble(parts, d, o, v, r_plan, xd_given=xd_given is not None, rate=rate)
+    cols = []
+    for nm in p.shared_inputs:
+        tag, _, j = nm.partition("[")
+        j = int(j[:-1]) if j else 0
+        if tag in ("d", "o", "v"):
+            a = {"d": d, "o": o, "v": v}[tag].shared
+            cols.append(a[:, j] if a.ndim == 2 else a)
+        elif tag == "xd":
+            cols.append(xd_given[:-1, j])
+        elif tag == "xdn":
+            cols.append(xd_given[1:, j])
+        elif tag == "r":
+            cols.append(r_plan[1])
+    IN = cols[0].reshape(N, 1) if len(cols) == 1 and cols[0].flags.c_contiguous else (
+        np.ascontiguousarray(np.stack(cols, axis=1)) if cols else np.zeros((N, 0)))
+    fused = fused_terms(d, o, v)
+    KEY = np.array([w for f in fused for w in (f.base[0], f.gamma[0])], np.uint64)
+    z0 = np.zeros(p.n + p.nc)
+    z0[:p.n] = x0
+    sl = p.states
+    if parts.dvsc:
+        z0[p.n + sl["xi"].start:p.n + sl["xi"].stop] = c0
+        if "xd" in sl:
+            z0[p.n + sl["xd"].start:p.n + sl["xd"].stop] = xd0
+    elif "xk" in sl:
+        z0[p.n + sl["xk"].start:p.n + sl["xk"].stop] = c0
+    for tag, ch in (("d", d), ("o", o), ("v", v)):
+        for q, f in enumerate(ch.fused):
+            if f.nf:
+                s = sl[f"f_{tag}{q}"]
+                z0[p.n + s.start:p.n + s.stop] = f.f0[0]
+    res = engine.run_single(p, IN, KEY, z0, names, record_states, N, st.flush)
+    if res.status >= 0:
+        raise SimulationError(f"non-finite state in trajectory 0 at step {res.status}")
+    out = {k: res.series.get(k) for k in ("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s", "pes", "pes_true")}
+    info["kernel"] = res.kind
+    if record_states:
+        X, Cst = res.Z[:, :p.n], res.Z[:, p.n:]
+    else:
+        X = Cst = None
+        zf = res.z_final
+        info["x_final"] = zf[:p.n].copy()
+        ctl_sl = sl.get("xi", sl.get("xk"))
+        info["xi_final"] = zf[p.n + ctl_sl.start:p.n + ctl_sl.stop].copy() if ctl_sl else np.zeros(0)
+    xd = None
+    if parts.dvsc and record_states:
+        if xd_given is not None:
+            xd = xd_given
+        elif "xd" in sl:
+            xd = Cst[:, sl["xd"]]
+        else:
+            xd = np.zeros((N + 1, parts.controller.n))
+    return _result(parts, st, out, X, Cst, xd, r, N, ts, tpi, info, sl)
+
+
+def _result(parts, st, out, X, Cst, xd, r, N, ts, tpi, info, slices) -> SimulationResult:
+    dvsc = parts.dvsc
+    if Cst is not None:
+        if slices is None:
+            xi = Cst
+        else:
+            s = slices.get("xi", slices.get("xk"))
+            xi = Cst[:, s] if s is not None else np.zeros((N + 1, 0))
+    else:
+        xi = None
+    same = dvsc and parts.plant.n == parts.controller.n
+    return SimulationResult(
+        t=_LazyTimes(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=out["d"],
+        d_hat=out["d_hat"] if dvsc else None, s_hat=out["s_hat"] if dvsc else None,
+        # the true S = G (x_d - x) exists only when the plant has the model's states
+        s=out["s"] if same else None, x=X, xi=xi, x_d=xd, n_x=parts.observer.n_x if dvsc else 0,
+        phi=parts.controller.phi if dvsc else None, ts=ts, tpi=tpi, feedforward=st.feedforward, info=info,
+        pes=out["pes"], pes_true=out["pes_true"])
 
 
 def simulate_obdvsc(
     plant: Any,
     observer: Observer,
-    controller: DvscController,
+    controller: Any,
     *,
     n_steps: int,
     ts: float | None = None,
     reference: ReferenceModel | None = None,
     setpoint: Any = 0.0,
     x_d: Any = None,
-    disturbance: Disturbance | Any = None,
-    sensor_noise: Disturbance | Any = None,
+    disturbance: Any = None,
+    sensor_noise: Any = None,
     x0: Any = None,
     xi0: Any = None,
     xd0: Any = None,
@@ -195,67 +301,48 @@ def simulate_obdvsc(
     method: Literal["kernel", "reference"] = "kernel",
     record_states: bool = True,
     record: Any = "all",
+    structure: LoopStructure | None = None,
+    disturbances: Disturbances | None = None,
+    recording: Recording | None = None,
+    memory_limit: float | None = None,
 ) -> SimulationResult:
     """Simulate the observer-based DVSC loop of Figure 2.8 (eqs. 2.28, 2.33).
+
+    The keywords from ``reference`` to ``record`` are shorthands for fields of
+    the three option objects (give either, not both): ``loop``,
+    ``feedforward``, ``reference``, ``setpoint``, ``x_d``, ``x0``, ``xi0``,
+    ``xd0``, ``flush`` -> :class:`~dvsc.simulate.LoopStructure` (``loop`` is
+    its ``kind``); ``disturbance``, ``sensor_noise``, ``seed`` ->
+    :class:`~dvsc.simulate.Disturbances` (``input``, ``sensor``, ``seed``);
+    ``record``, ``record_states`` -> :class:`~dvsc.simulate.Recording`.
+    Output disturbances, multirate input samples and fixed blocks are set
+    in the option objects. Everything else as :func:`simulate_loop`.
 
     Parameters
     ----------
     plant
-        Simulated plant (may differ from the controller's design model):
         :class:`Plant`, ``(A, B, C)`` or a discrete ``control.StateSpace``.
     observer
         :class:`Observer` (plant-only, bias estimator eqs. 2.26-2.28, or
         disturbance-state eqs. 2.29-2.32).
     controller
         :class:`DvscController` (design model ``A, B``, hyperplane ``G``, ``K``, ``phi``).
-    n_steps
-        Number of sample periods.
-    ts
-        Sampling time (s); taken from a ``StateSpace`` plant if not given.
-    reference, setpoint, xd0
-        Reference model (:func:`reference_model`) generating ``x_d`` from the
-        set point ``r(k)`` (scalar or ``n_steps`` values) from ``x_d(0) = xd0``.
-        Without a reference model ``x_d = 0`` (regulation) unless ``x_d`` is given.
-    x_d
-        Explicit desired states, ``n_steps + 1`` rows (overrides ``reference``).
-    disturbance, sensor_noise
-        :class:`Disturbance` objects (or arrays of ``n_steps`` samples) added
-        at the plant input and to the measured output.
-    x0, xi0
-        Initial plant and observer states (default zeros).
-    feedforward
-        Apply ``u = u_c - d_hat`` (True) or ``u = u_c`` (False); ``d_hat`` is
-        recorded either way.
-    seed
-        Seeds the random signals: ``SeedSequence(seed).spawn(2)`` gives the
-        disturbance's and the sensor noise's seeds. ``None`` leaves each
-        signal's own ``seed``.
-    tpi
-        Tracks per inch, for metrics in tracks.
-    flush
-        States with ``|x| < flush`` are set to 0 after each step (see module notes).
-    loop
-        ``"tracking"`` (Figure 2.8: ``x_d`` from the reference model, the
-        observer sees ``y``) or ``"error"`` (Figures 4.3 / 5.6: unity
-        feedback around the compensator; ``x_d = 0`` and the observer sees
-        ``y - r``; ``y_meas`` then records ``y + v - r``).
-    method
-        ``"kernel"`` (compiled, default) or ``"reference"`` (numpy step loop).
-    record_states
-        Keep ``x``, ``xi``, ``x_d`` for every step (default). ``False`` (kernel
-        only) keeps the outputs and stores the final states in
-        ``info["x_final"]``, ``info["xi_final"]`` (long runs).
-    record
-        ``"all"`` (default) or the names of the series to keep, from
-        ``("y", "y_meas", "u", "u_c", "d", "d_hat", "s_hat", "s")``; the others
-        are ``None`` in the result (long runs: each series of 2e6 steps is 16 MB
-        that has to be written). The metrics need ``y`` (error metrics), ``u``
-        (effort) and ``s_hat`` (boundary layer, reaching condition).
+    n_steps, ts, tpi, method, memory_limit
+        As :func:`simulate_loop`.
+    reference, setpoint, x_d, x0, xi0, xd0, feedforward, flush, loop
+        See :class:`LoopStructure`.
+    disturbance, sensor_noise, seed
+        See :class:`Disturbances` (``input``, ``sensor``, ``seed``).
+    record, record_states
+        See :class:`Recording` (``series``, ``states``). ``record_states=False``
+        stores the final states in ``info["x_final"]``, ``info["xi_final"]``.
+    structure, disturbances, recording
+        The option objects themselves.
 
     Random signals: :class:`WhiteNoise` and :class:`ShapedNoise` seeded with
-    an int / SeedSequence / :class:`~dvsc.simulate.signals.Stream` are drawn
-    inside the compiled kernel (``method="kernel"``) from the counter streams
-    of :mod:`dvsc.simulate._rng`; ``method="reference"`` draws the same
+    an int / SeedSequence / :class:`~dvsc.simulate.seeds.Stream` are drawn
+    inside the compiled kernel from the counter streams of
+    :mod:`dvsc.simulate._rng`; ``method="reference"`` draws the same
     numbers in numpy (``Disturbance.sample``), so both methods see the same
     disturbance.
 
@@ -265,105 +352,32 @@ def simulate_obdvsc(
 
     Raises
     ------
+    InputError, DimensionError
+        Bad arguments (text or complex numbers, a negative seed, a ``ts``
+        contradicting the plant's ``dt``, ...) or a memory estimate above the limit.
     SimulationError
         A state became non-finite (message names the trajectory and step).
+
+    Examples
+    --------
+    >>> from dvsc.simulate import DvscController, Observer
+    >>> A, B, C = [[1.0, 0.01], [0.0, 1.0]], [5e-5, 0.01], [1.0, 0.0]
+    >>> ctl = DvscController(A, B, [10.0, 1.0], K=0.025, phi=0.05)
+    >>> obs = Observer.plant(A, B, C, [1.0, 20.0])
+    >>> r = simulate_obdvsc((A, B, C), obs, ctl, n_steps=500, ts=0.01, setpoint=0.1, loop="error",
+    ...                     method="reference")
+    >>> round(float(r.y[-1]), 4), r.settling_time() < 1.0
+    (0.1, True)
     """
-    L, dt = prepare_loop(plant, observer, controller, feedforward=feedforward)
-    if ts is None:
-        if dt is None:
-            raise InputError("ts must be given (or pass the plant as a discrete control.StateSpace)")
-        ts = dt
-    ts = as_positive(ts, "ts")
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise InputError(f"n_steps must be a positive int; got {n_steps!r}")
-    N = int(n_steps)
-    flush = as_scalar(flush, "flush")
-    if flush < 0:
-        raise InputError(f"flush must be >= 0; got {flush}")
-    if method not in ("kernel", "reference"):
-        raise InputError(f"method must be 'kernel' or 'reference'; got {method!r}")
-
-    r = _setpoint(setpoint, N)
-    if loop not in ("tracking", "error"):
-        raise InputError(f"loop must be 'tracking' or 'error'; got {loop!r}")
-    if loop == "error":
-        if x_d is not None or reference is not None:
-            raise InputError("loop='error' uses x_d = 0; do not pass x_d or reference")
-        x_d = np.zeros((N + 1, L.nc))
-    elif x_d is None and reference is None and _any_nonzero(r):
-        raise InputError("a nonzero setpoint needs a reference model (reference=), x_d=, or loop='error'")
-    if x_d is not None:
-        xd = np.asarray(x_d, float)
-        if xd.shape != (N + 1, L.nc):
-            raise DimensionError(f"x_d must be ({N + 1}, {L.nc}) (n_steps + 1 rows); got {xd.shape}")
-    elif reference is not None:
-        if reference.A_ref.shape[0] != L.nc:
-            raise DimensionError(f"reference model has {reference.A_ref.shape[0]} states; controller has {L.nc}")
-        xd = None
-    else:
-        xd = np.zeros((N + 1, L.nc))
-    xd0v = np.zeros(L.nc) if xd0 is None else as_vector(xd0, "xd0", size=L.nc)
-
-    from .signals import spawn_seed
-
-    sd, sn = spawn_seed(seed, 2)
-    if record == "all":
-        rec = _ALL_SERIES
-    else:
-        rec = tuple(record)
-        bad = [k for k in rec if k not in _ALL_SERIES]
-        if bad:
-            raise InputError(f"record must be 'all' or names from {_ALL_SERIES}; got {bad}")
-        if method == "reference":
-            raise InputError("record= (a selection of series) needs method='kernel'")
-    fused: list = []
-    if method == "kernel":
-        # None: nothing to materialise (no signal, or all of it generated in the kernel)
-        d_in = _signal_fused(disturbance, N, ts, sd, "disturbance", 0, fused)
-        v_in = _signal_fused(sensor_noise, N, ts, sn, "sensor_noise", 1, fused)
-        if loop == "error":
-            v_in = (0.0 if v_in is None else v_in) - r
-        d = d_in  # None: zeros, built below only if the result records d
-        z1 = np.broadcast_to(np.zeros(1), (N,))
-        d_in = z1 if d_in is None else d_in
-        v_in = z1 if v_in is None else v_in
-    else:
-        d = _signal(disturbance, N, ts, sd, "disturbance")
-        v = _signal(sensor_noise, N, ts, sn, "sensor_noise")
-        if loop == "error":
-            v = v - r
-    x0v = np.zeros(L.n) if x0 is None else as_vector(x0, "x0", size=L.n)
-    xi0v = np.zeros(L.m) if xi0 is None else as_vector(xi0, "xi0", size=L.m)
-
-    if method == "reference":
-        if not record_states:
-            raise InputError("record_states=False needs method='kernel'")
-        if xd is None:
-            xd = reference.generate(r, N, xd0v)
-        out, X, XI = _reference_loop(L, xd, d, v, x0v, xi0v, flush)
-    else:
-        from ._kernels import run_single
-
-        regulation = x_d is None and reference is None or loop == "error"
-        out, X, XI, xd = run_single(L, reference, None if regulation else xd, r, xd0v, d_in, v_in, x0v, xi0v,
-                                    flush, record=record_states, fused=fused, outputs=rec)
-        if out["d"] is not None:
-            d = out["d"]
-        elif "d" not in rec:
-            d = None
-        elif d is None:
-            d = np.zeros(N)
-        if not record_states:
-            out["_xf"], out["_xif"] = X[0].copy(), XI[0].copy()
-            X, XI, xd = None, None, None
-    info_extra = {}
-    if method == "kernel" and not record_states:
-        info_extra = {"x_final": out.pop("_xf", None), "xi_final": out.pop("_xif", None)}
-    return SimulationResult(
-        t=_LazyTimes(N, ts), y=out["y"], y_meas=out["y_meas"], r=r, u=out["u"], u_c=out["u_c"], d=d,
-        d_hat=out["d_hat"], s_hat=out["s_hat"],
-        # the true S = G (x_d - x) exists only when the plant has the model's states
-        s=out["s"] if L.n == L.nc else None, x=X, xi=XI, x_d=xd, n_x=L.n_x, phi=L.phi,
-        ts=ts, tpi=tpi, feedforward=bool(feedforward),
-        info={"method": method, "loop": loop, "flush": flush, "observer": observer.kind, "switching": controller.switching, **info_extra},
-    )
+    st = merge(structure, LoopStructure, "structure", {
+        "loop": ("kind", loop, "tracking"), "feedforward": ("feedforward", feedforward, True),
+        "reference": ("reference", reference, None), "setpoint": ("setpoint", setpoint, 0.0),
+        "x_d": ("x_d", x_d, None), "x0": ("x0", x0, None), "xi0": ("xi0", xi0, None), "xd0": ("xd0", xd0, None),
+        "flush": ("flush", flush, DEFAULT_FLUSH)})
+    dist = merge(disturbances, Disturbances, "disturbances", {
+        "disturbance": ("input", disturbance, None), "sensor_noise": ("sensor", sensor_noise, None),
+        "seed": ("seed", seed, None)})
+    rec = merge(recording, Recording, "recording", {
+        "record": ("series", record, "all"), "record_states": ("states", record_states, True)})
+    return simulate_loop(plant, controller, observer=observer, n_steps=n_steps, ts=ts, structure=st,
+                         disturbances=dist, recording=rec, method=method, tpi=tpi, memory_limit=memory_limit)

@@ -13,20 +13,26 @@ ZOH is exact), in discrete time by iterating the closed-loop recursion.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from .._json import jsonable as _jsonable
-
-from .._validate import as_positive, as_statespace_arrays, as_vector, check_AB, check_AC
+from .._json import jsonable
+from .._result import Result
+from .._validate import as_matrix, as_positive, as_system, as_vector
 from ..errors import DimensionError, InputError, SimulationError
+from ..lti import c2d
 
 __all__ = ["StepMetrics", "StepResponse", "servo_closed_loop", "step_response", "step_metrics", "design_step_response"]
 
+#: Relative agreement required between the plant's and the compensator's sample times.
+DT_REL = 1e-12
+#: Output instants at or beyond ``t_final`` by less than this fraction of ``dt`` still count (rounding of t_final/dt).
+_STEP_SLACK = 1e-9
 
-@dataclass(frozen=True)
-class StepMetrics:
+
+@dataclass(frozen=True, repr=False)
+class StepMetrics(Result):
     """Per-output step-response figures (arrays of length p).
 
     Attributes
@@ -45,6 +51,12 @@ class StepMetrics:
         ``100 * max(0, (peak - final) / (final - y0))`` in the direction of the step.
     peak : ndarray
     band : float
+
+    Examples
+    --------
+    >>> m = step_metrics([0.0, 1.0, 2.0, 3.0], [0.0, 0.5, 0.99, 1.0], [1.0])
+    >>> float(m.settling_time[0])
+    2.0
     """
 
     final_value: np.ndarray
@@ -55,12 +67,9 @@ class StepMetrics:
     peak: np.ndarray
     band: float = 0.02
 
-    def to_dict(self) -> dict[str, Any]:
-        return {k: _jsonable(getattr(self, k)) for k in self.__dataclass_fields__}
 
-
-@dataclass(frozen=True)
-class StepResponse:
+@dataclass(frozen=True, repr=False)
+class StepResponse(Result):
     """Response of the servo loop to a constant reference applied at ``t = 0``.
 
     Attributes
@@ -74,8 +83,16 @@ class StepResponse:
     dt : float or None
     label : str or None
     metrics : StepMetrics
+
+    Examples
+    --------
+    >>> gain2 = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[2.0]])  # u = 2 (r - y)
+    >>> r = step_response([[0.0]], [[1.0]], [[1.0]], gain2, [1.0], t_final=3.0)
+    >>> round(float(r.metrics.final_value[0]), 12), round(float(r.y[-1, 0]), 4)
+    (1.0, 0.9975)
     """
 
+    _plot_kind: ClassVar[str] = "step_response"
     t: np.ndarray
     y: np.ndarray = field(repr=False)
     u: np.ndarray = field(repr=False)
@@ -85,22 +102,24 @@ class StepResponse:
     metrics: StepMetrics
 
     def to_dict(self, *, every: int = 1) -> dict[str, Any]:
+        """JSON-ready data, every ``every``-th sample."""
         sl = slice(None, None, max(1, int(every)))
         return {
             "label": self.label,
             "dt": self.dt,
-            "ref": _jsonable(self.ref),
-            "t": _jsonable(self.t[sl]),
-            "y": _jsonable(self.y[sl]),
-            "u": _jsonable(self.u[sl]),
+            "ref": jsonable(self.ref),
+            "t": jsonable(self.t[sl]),
+            "y": jsonable(self.y[sl]),
+            "u": jsonable(self.u[sl]),
             "metrics": self.metrics.to_dict(),
         }
 
-    def plot(self, ax: Any = None) -> Any:
-        """Outputs against time with the reference levels."""
-        from ..analysis._plot import step_plot
 
-        return step_plot(self.t, self.y, ax=ax, label=self.label, ref=self.ref, discrete=False)
+def _plant(A: Any, B: Any, C: Any, dt: float | None):
+    """The plant through :func:`as_system` (a system given as ``A`` brings its own ``dt``)."""
+    if type(A).__name__ in ("StateSpace", "TransferFunction") and B is None and C is None:
+        return as_system(A, dt=dt, name="plant")
+    return as_system(A, B, C, dt=dt, name="plant")
 
 
 def step_metrics(t: Any, y: Any, ref: Any, *, final_value: Any | None = None, band: float = 0.02) -> StepMetrics:
@@ -108,6 +127,28 @@ def step_metrics(t: Any, y: Any, ref: Any, *, final_value: Any | None = None, ba
 
     ``final_value`` defaults to the last sample; pass the exact DC value
     when known (as :func:`step_response` does).
+
+    Parameters
+    ----------
+    t : array_like (nt,)
+    y : array_like (nt,) or (nt, p)
+    ref : array_like (p,)
+    final_value : array_like (p,), optional
+    band : float
+        Settling band, relative to the step size.
+
+    Returns
+    -------
+    StepMetrics
+
+    Raises
+    ------
+    InputError, DimensionError
+
+    Examples
+    --------
+    >>> step_metrics([0.0, 1.0, 2.0], [0.0, 1.2, 1.0], [1.0]).overshoot_percent.round(6).tolist()
+    [20.0]
     """
     t = as_vector(t, "t")
     y = np.asarray(y, dtype=float)
@@ -154,18 +195,49 @@ def servo_closed_loop(
 
     State ``[x; xi]`` (plant, compensator). Returns ``(Acl, Bcl, Ccl, Cu, Du)``
     with ``y = Ccl [x; xi]`` and ``u = Cu [x; xi] + Du r``.
-    ``K`` is a python-control system or a tuple ``(Ak, Bk, Ck, Dk)``.
+
+    Parameters
+    ----------
+    A, B, C : array_like or a python-control system
+        The plant: matrices, or a ``StateSpace`` / ``TransferFunction`` as ``A``
+        (then ``B``, ``C`` are None and its ``dt`` is used).
+    K : control.StateSpace / TransferFunction or a tuple ``(Ak, Bk, Ck, Dk)``
+        The compensator, on the same time base.
+    dt : float, optional
+        Sample time of a discrete loop given as matrices.
+
+    Returns
+    -------
+    (Acl, Bcl, Ccl, Cu, Du)
+
+    Raises
+    ------
+    InputError
+        Time bases that disagree.
+    DimensionError
+        A compensator that does not map the plant's outputs to its inputs.
+
+    Examples
+    --------
+    >>> gain2 = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[2.0]])
+    >>> Acl, *_ = servo_closed_loop([[0.0]], [[1.0]], [[1.0]], gain2)
+    >>> Acl.tolist()
+    [[-2.0]]
     """
-    A, B = check_AB(A, B)
-    A, C = check_AC(A, C)
+    plant = _plant(A, B, C, dt)
+    A, B, C, dt = plant.A, plant.B, plant.C, plant.dt
     n, m = B.shape
     p = C.shape[0]
     if isinstance(K, tuple):
-        Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(x, dtype=float)) for x in K)
+        if len(K) != 4:
+            raise InputError(f"K as a tuple must be (Ak, Bk, Ck, Dk); got {len(K)} items")
+        Ak, Bk, Ck, Dk = (as_matrix(x, f"K {nm}") if np.size(x) else np.atleast_2d(np.asarray(x, float))
+                          for x, nm in zip(K, "ABCD"))
         kdt = dt
     else:
-        Ak, Bk, Ck, Dk, kdt = as_statespace_arrays(K, "K")
-        if (kdt is None) != (dt is None) or (dt is not None and not np.isclose(kdt, dt, rtol=1e-12)):
+        ks = as_system(K, name="K")
+        Ak, Bk, Ck, Dk, kdt = ks.A, ks.B, ks.C, ks.D, ks.dt
+        if (kdt is None) != (dt is None) or (dt is not None and abs(kdt - dt) > DT_REL * dt):
             raise InputError(f"K has dt={kdt}; the plant has dt={dt}")
     nk = Ak.shape[0]
     if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
@@ -209,11 +281,30 @@ def step_response(
         Length of the response, s.
     n_points : int
         Continuous time: number of output instants on ``[0, t_final]``.
-    """
-    from .. import lti
+    label : str, optional
+    band : float
+        Settling band (2 %).
 
-    A, B = check_AB(A, B)
-    A, C = check_AC(A, C)
+    Returns
+    -------
+    StepResponse
+
+    Raises
+    ------
+    InputError, DimensionError
+        Bad arguments (see :func:`servo_closed_loop`).
+    SimulationError
+        The loop diverged to non-finite values.
+
+    Examples
+    --------
+    >>> r = step_response([[1.0]], [[0.1]], [[1.0]], ([[1.0]], [[1.0]], [[0.5]], [[1.0]]), [1.0], dt=0.1,
+    ...                   t_final=20.0)
+    >>> round(float(r.metrics.final_value[0]), 12)
+    1.0
+    """
+    plant = _plant(A, B, C, dt)
+    A, B, C, dt = plant.A, plant.B, plant.C, plant.dt
     p = C.shape[0]
     r = as_vector(ref, "ref", size=p)
     t_final = as_positive(t_final, "t_final")
@@ -226,7 +317,7 @@ def step_response(
             raise InputError(f"n_points must be >= 2; got {n_points}")
         t = np.linspace(0.0, t_final, n_points)
         h = t[1] - t[0]
-        Phi, Gam = lti.c2d(Acl, b.reshape(-1, 1), h)
+        Phi, Gam = c2d(Acl, b.reshape(-1, 1), h)
         Gam = Gam[:, 0]
         X = np.empty((n_points, N))
         x = np.zeros(N)
@@ -238,7 +329,7 @@ def step_response(
         xss = np.linalg.solve(Acl, -b) if stable else None
     else:
         dt = as_positive(dt, "dt")
-        nsteps = int(np.floor(t_final / dt + 1e-9))
+        nsteps = int(np.floor(t_final / dt + _STEP_SLACK))
         t = np.arange(nsteps + 1) * dt
         X = np.empty((nsteps + 1, N))
         x = np.zeros(N)
@@ -270,7 +361,32 @@ def design_step_response(
     n_points: int = 1501,
     label: str | None = None,
 ) -> StepResponse:
-    """:func:`step_response` of an :class:`dvsc.design.ltr.LTRDesign` (prediction form)."""
+    """:func:`step_response` of an :class:`dvsc.design.ltr.LTRDesign` (prediction form).
+
+    Parameters
+    ----------
+    design : LTRDesign
+        Anything with ``A, B, C, dt, rho`` and ``compensator("prediction")``.
+    ref, t_final, n_points, label
+        As :func:`step_response`.
+
+    Returns
+    -------
+    StepResponse
+
+    Raises
+    ------
+    InputError, SimulationError
+        As :func:`step_response`.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> d = SimpleNamespace(A=[[0.0]], B=[[1.0]], C=[[1.0]], dt=None, rho=1.0,
+    ...                     compensator=lambda form: (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[2.0]]))
+    >>> design_step_response(d, [1.0], t_final=2.0).label
+    'rho = 1'
+    """
     K = design.compensator("prediction")
     lab = label if label is not None else f"rho = {design.rho:g}"
     return step_response(design.A, design.B, design.C, K, ref, dt=design.dt, t_final=t_final, n_points=n_points, label=lab)

@@ -17,12 +17,14 @@ intersample point is computed from the sample it follows. The output at
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from .._validate import as_positive, as_statespace_arrays, check_AB, check_AC
+from .._result import Result
+from .._validate import as_positive, as_system, check_AB
 from ..errors import InputError
+from ..lti import c2d
 from .closed_loop import simulate_obdvsc
 from .results import SimulationResult
 
@@ -30,9 +32,29 @@ __all__ = ["sampled_data_response", "SampledDataResult", "intersample_matrices"]
 
 
 def intersample_matrices(Ac: Any, Bc: Any, ts: float, n_sub: int) -> tuple[np.ndarray, np.ndarray]:
-    """``Phi`` (n_sub, n, n) and ``Gamma`` (n_sub, n) for ``j h``, ``j = 0 .. n_sub - 1``, ``h = ts/n_sub``."""
-    from ..lti import c2d
+    """``Phi`` (n_sub, n, n) and ``Gamma`` (n_sub, n) for ``j h``, ``j = 0 .. n_sub - 1``, ``h = ts/n_sub``.
 
+    Parameters
+    ----------
+    Ac, Bc : array_like
+        Continuous plant (one input).
+    ts : float
+    n_sub : int
+
+    Returns
+    -------
+    (ndarray, ndarray)
+
+    Raises
+    ------
+    InputError, DimensionError
+
+    Examples
+    --------
+    >>> Phi, Gam = intersample_matrices([[0.0]], [[1.0]], 1.0, 4)
+    >>> Gam[:, 0].tolist()
+    [0.0, 0.25, 0.5, 0.75]
+    """
     Ac, Bc = check_AB(Ac, Bc)
     ts = as_positive(ts, "ts")
     n = Ac.shape[0]
@@ -47,10 +69,26 @@ def intersample_matrices(Ac: Any, Bc: Any, ts: float, n_sub: int) -> tuple[np.nd
     return Phi, Gam
 
 
-@dataclass(frozen=True)
-class SampledDataResult:
-    """Intersample output ``y_fine`` at times ``t_fine`` (``n_sub`` points per period) and the discrete run."""
+@dataclass(frozen=True, repr=False)
+class SampledDataResult(Result):
+    """Intersample output ``y_fine`` at times ``t_fine`` (``n_sub`` points per period) and the discrete run.
 
+    Attributes
+    ----------
+    t_fine, y_fine : ndarray (n_steps * n_sub,)
+    x_fine : ndarray (n_steps * n_sub, n)
+    n_sub : int
+    discrete : SimulationResult
+        The discrete run the fine grid belongs to.
+
+    Examples
+    --------
+    >>> from dvsc.simulate import SimulationResult
+    >>> SampledDataResult._plot_kind
+    'sampled_data'
+    """
+
+    _plot_kind: ClassVar[str] = "sampled_data"
     t_fine: np.ndarray
     y_fine: np.ndarray
     x_fine: np.ndarray
@@ -58,6 +96,7 @@ class SampledDataResult:
     discrete: SimulationResult
 
     def to_dict(self) -> dict:
+        """JSON-ready data (the fine grid without ``x_fine``) and the discrete run."""
         return {"t_fine": self.t_fine.tolist(), "y_fine": self.y_fine.tolist(), "n_sub": self.n_sub,
                 "discrete": self.discrete.to_dict()}
 
@@ -65,11 +104,6 @@ class SampledDataResult:
         """Largest ``|y_fine - y at the preceding sample|`` (how far the output moves between samples)."""
         y = self.y_fine.reshape(-1, self.n_sub)
         return float(np.max(np.abs(y - y[:, :1])))
-
-    def plot(self, ax: Any = None, *, tpi: float | None = None):
-        from ._plot import plot_sampled
-
-        return plot_sampled(self, ax=ax, tpi=tpi)
 
 
 def sampled_data_response(plant: Any, observer: Any, controller: Any, *, ts: float, n_steps: int,
@@ -84,26 +118,46 @@ def sampled_data_response(plant: Any, observer: Any, controller: Any, *, ts: flo
         As for :func:`simulate_obdvsc` (``seed``, ``disturbance``, ``reference``, ...).
     n_sub
         Output points per sample period (>= 1).
-    """
-    from ..lti import c2d
 
+    Returns
+    -------
+    SampledDataResult
+
+    Raises
+    ------
+    InputError
+        A discrete plant, a multirate input disturbance, bad ``n_sub``; and as :func:`simulate_obdvsc`.
+
+    Examples
+    --------
+    >>> from dvsc.lti import c2d
+    >>> from dvsc.simulate import DvscController, Observer
+    >>> Ac, Bc, Cc = [[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0]]
+    >>> A, B = c2d(Ac, Bc, 0.01)
+    >>> ctl = DvscController(A, B, [10.0, 1.0], K=0.025, phi=0.05)
+    >>> obs = Observer.plant(A, B, Cc, [1.0, 20.0])
+    >>> sd = sampled_data_response((Ac, Bc, Cc), obs, ctl, ts=0.01, n_steps=100, n_sub=4, x0=[0.1, 0.0],
+    ...                            method="reference")
+    >>> sd.y_fine.shape
+    (400,)
+    """
     if isinstance(plant, tuple):
-        Ac, Bc, Cc = plant[:3]
-        dt = None
+        s = as_system(*plant[:3], name="plant", domain="continuous")
     else:
-        Ac, Bc, Cc, D, dt = as_statespace_arrays(plant, "plant")
-    if dt:
-        raise InputError(f"plant must be continuous for the sampled-data view; got dt = {dt}")
-    Ac, Bc = check_AB(Ac, Bc)
-    Ac, Cc = check_AC(Ac, Cc)
+        s = as_system(plant, name="plant", domain="continuous")
+    Ac, Bc, Cc = s.A, s.B, s.C
+    if "disturbances" in kwargs and getattr(kwargs["disturbances"], "input_rate", 1) > 1:
+        raise InputError("the sampled-data view holds d(k) over the period; a multirate input is not supported")
     if isinstance(n_sub, bool) or not isinstance(n_sub, (int, np.integer)) or n_sub < 1:
         raise InputError(f"n_sub must be a positive int; got {n_sub!r}")
     ts = as_positive(ts, "ts")
+    if Bc.shape[1] != 1 or Cc.shape[0] != 1:
+        raise InputError(f"plant must be single-input single-output; got B {Bc.shape}, C {Cc.shape}")
     Ad, Bd = c2d(Ac, Bc, ts)
     res = simulate_obdvsc((Ad, Bd, Cc), observer, controller, ts=ts, n_steps=n_steps, **kwargs)
     Phi, Gam = intersample_matrices(Ac, Bc, ts, int(n_sub))
     X = res.x[:-1]  # x(k), k = 0..N-1
-    w = res.u + res.d
+    w = res.u + (res.d if res.d is not None else 0.0)
     Xf = np.einsum("jab,kb->kja", Phi, X) + w[:, None, None] * Gam[None, :, :]
     Xf[:, 0, :] = X  # exact: the sample itself
     c = Cc[0]

@@ -25,12 +25,34 @@ import numpy as np
 
 from .._validate import as_positive, as_vector, check_AB, check_AC
 from ..errors import DesignError, InputError
+from ..lti import place
 
 __all__ = ["ReferenceModel", "reference_model", "listing_trajectory_den", "TrajectoryGenerator"]
 
 
 def listing_trajectory_den(m: float = 0.4) -> np.ndarray:
-    """The seek-shaping polynomial of listings A.1 (``m = 0.2``) and C.2 (``m = 0.4``)."""
+    """The seek-shaping polynomial of listings A.1 (``m = 0.2``) and C.2 (``m = 0.4``).
+
+    Parameters
+    ----------
+    m : float
+        The listings' speed factor (> 0).
+
+    Returns
+    -------
+    ndarray
+        Coefficients of ``den`` (degree 4), highest power first.
+
+    Raises
+    ------
+    InputError
+        ``m <= 0`` or not a number.
+
+    Examples
+    --------
+    >>> listing_trajectory_den(0.4).size
+    5
+    """
     m = as_positive(m, "m")
     zeta = 0.96
     wn = 4000.0 / (zeta * m)
@@ -40,7 +62,27 @@ def listing_trajectory_den(m: float = 0.4) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ReferenceModel:
-    """``x_d(k+1) = A_ref x_d(k) + B_ref r(k)``, ``A_ref = A - B F_d``, ``B_ref = B / p_ref``."""
+    """``x_d(k+1) = A_ref x_d(k) + B_ref r(k)``, ``A_ref = A - B F_d``, ``B_ref = B / p_ref``.
+
+    Built by :func:`reference_model`.
+
+    Attributes
+    ----------
+    F_d : ndarray (1, n)
+        Reference-model feedback (``u = -F_d x``).
+    p_ref : float
+        DC-gain normalisation ``C (I - A + B F_d)^-1 B``.
+    A_ref, B_ref : ndarray
+    poles, achieved_poles : ndarray
+        Requested and placed poles.
+    C : ndarray
+
+    Examples
+    --------
+    >>> ref = reference_model([[1.0, 0.01], [0.0, 1.0]], [[5e-5], [0.01]], [[1.0, 0.0]], [1.0, 60.0, 900.0], 0.01)
+    >>> round(float(ref.generate(2.0, 400)[-1, 0]), 6)
+    2.0
+    """
 
     F_d: np.ndarray
     p_ref: float
@@ -55,10 +97,17 @@ class ReferenceModel:
 
         ``r`` is a scalar (constant set point) or a sequence of ``n_steps``
         values ``r(0..n_steps-1)``. ``xd0`` defaults to zeros.
+
+        Raises
+        ------
+        InputError
+            ``r`` of the wrong length, non-numeric values.
         """
         return _generate(self.A_ref, self.B_ref, r, n_steps, xd0)
 
     def to_dict(self) -> dict:
+        """JSON-ready fields (complex poles as ``[re, im]``)."""
+
         def c(v):
             v = np.asarray(v)
             if np.iscomplexobj(v):
@@ -71,6 +120,11 @@ class ReferenceModel:
 
 def _generate(A_ref, B_ref, r, n_steps, xd0):
     n = A_ref.shape[0]
+    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+        raise InputError(f"n_steps must be a non-negative int; got {n_steps!r:.60}")
+    r = np.asarray(r)
+    if r.ndim == 0:
+        r = as_vector(r, "r")[0]
     r = np.asarray(r, float)
     if r.ndim == 0:
         r = np.full(n_steps, float(r))
@@ -108,9 +162,13 @@ def reference_model(A: Any, B: Any, C: Any, den: Any, ts: float) -> ReferenceMod
         If the poles cannot be placed accurately (from :func:`dvsc.lti.place`).
     DesignError
         If ``p_ref`` is zero (the reference model has a zero at z = 1).
-    """
-    from ..lti import place
 
+    Examples
+    --------
+    >>> ref = reference_model([[1.0, 0.01], [0.0, 1.0]], [[5e-5], [0.01]], [[1.0, 0.0]], [1.0, 60.0, 900.0], 0.01)
+    >>> ref.F_d.shape
+    (1, 2)
+    """
     A, B = check_AB(A, B)
     A, C = check_AC(A, C)
     ts = as_positive(ts, "ts")
@@ -131,18 +189,43 @@ def reference_model(A: Any, B: Any, C: Any, den: Any, ts: float) -> ReferenceMod
 
 
 class TrajectoryGenerator:
-    """Convenience wrapper: ``TrajectoryGenerator(A, B, C, ts, den=None)`` with the listing C.2 shaping."""
+    """Convenience wrapper: ``TrajectoryGenerator(A, B, C, ts, den=None)`` with the listing C.2 shaping.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        Discrete design model.
+    ts : float
+    den : array_like, optional
+        Shaping polynomial (default :func:`listing_trajectory_den` of ``m``).
+    m : float
+
+    Raises
+    ------
+    PlacementError, DesignError, InputError
+        As :func:`reference_model`.
+
+    Examples
+    --------
+    >>> g = TrajectoryGenerator([[1.0, 0.01], [0.0, 1.0]], [[5e-5], [0.01]], [[1.0, 0.0]], 0.01,
+    ...                         den=[1.0, 60.0, 900.0])
+    >>> g.generate(1.0, 3).shape
+    (4, 2)
+    """
 
     def __init__(self, A: Any, B: Any, C: Any, ts: float, den: Any = None, *, m: float = 0.4):
         self.model = reference_model(A, B, C, listing_trajectory_den(m) if den is None else den, ts)
 
     @property
     def F_d(self) -> np.ndarray:
+        """``F_d`` of the reference model."""
         return self.model.F_d
 
     @property
     def p_ref(self) -> float:
+        """``p_ref`` of the reference model."""
         return self.model.p_ref
 
     def generate(self, r: Any, n_steps: int, xd0: Any = None) -> np.ndarray:
+        """:meth:`ReferenceModel.generate`."""
         return self.model.generate(r, n_steps, xd0)

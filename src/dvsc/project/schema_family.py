@@ -1,0 +1,283 @@
+"""``[family]`` and ``[sweep]``: the sets of plants and designs a file asks for.
+
+Both are declared here (:class:`FamilyTable`, :class:`SweepTable`) and
+expanded by :func:`expand_family` / :func:`expand_sweep` into the validated
+:class:`FamilySpec` / :class:`SweepSpec` - but only after their sizes are
+known to be within :data:`~dvsc.project.schema_base.LIMITS`: a range's
+``num``, the product of a grid's axes and the number of listed members are
+counted before any list is built (issue 16.3), so ``num = 1000000000`` is
+refused at once instead of filling memory.
+
+Wave 2 (issue 10.5) adds named factor families (loop gain, each mode's
+frequency / damping / gain, the delay) as a ``[family.factors]`` table
+beside ``grid`` and ``members``; issue 12's ``[campaign]`` reuses the same
+expansion for its plant axis.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import Discriminator, Tag
+
+from .._result import Result
+from .schema_base import LIMITS, Checked, Int, Num, Text, bad, fld, is_number, note, section, vector
+from .schema_messages import near
+from .schema_plant import check_perturbed_value, perturbable_paths
+
+__all__ = [
+    "RangeSpec",
+    "FamilyTable",
+    "FamilyMember",
+    "FamilySpec",
+    "SweepTable",
+    "SweepSpec",
+    "expand_family",
+    "expand_sweep",
+]
+
+
+@section
+class RangeSpec(Checked):
+    """``num`` values from ``start`` to ``stop`` (linear for alpha, log spaced for rho)."""
+
+    start: Num = fld(..., "the first value")
+    stop: Num = fld(..., "the last value")
+    num: Int = fld(..., f"the number of values, an integer from 1 to {LIMITS['range']}", ge=1, le=LIMITS["range"])
+
+    def values(self, *, log: bool) -> tuple[float, ...]:
+        """The values (built only here, after ``num`` was checked)."""
+        a, b, n = self.start, self.stop, self.num
+        if n == 1:
+            return (a,)
+        if log:
+            la, lb = math.log10(a), math.log10(b)
+            return tuple(10 ** (la + (lb - la) * i / (n - 1)) for i in range(n))
+        return tuple(a + (b - a) * i / (n - 1) for i in range(n))
+
+
+def _values_tag(v: Any) -> str:
+    """A table is a range, anything else a list (the discriminator looks at the type, not at a key)."""
+    return "range" if isinstance(v, (dict, RangeSpec)) else "list"
+
+
+#: A list of values, or a table ``{start, stop, num}``.
+Values = Annotated[
+    Union[Annotated[RangeSpec, Tag("range")], Annotated[vector(LIMITS["range"]), Tag("list")]],
+    Discriminator(_values_tag),
+]
+
+
+@section
+class FamilyTable(Checked):
+    """``[family]``: perturbed plants on which the nominal design is evaluated."""
+
+    perturb: Literal["relative", "absolute"] = fld(
+        "relative", "relative: values multiply the nominal value; absolute: values replace it")
+    grid: dict[str, vector(LIMITS["members"])] | None = fld(
+        None, 'a table of "key path" = [values], e.g. "plant.modes[1].frequency_hz" = [0.9, 1.1]; all combinations')
+    members: tuple[dict[str, Any], ...] | None = fld(
+        None, 'an array of tables [[family.members]], each with a name and "key path" = value',
+        max_length=LIMITS["members"])
+    scenarios: tuple[Text, ...] | None = fld(None, "the scenarios run on every member (default all)",
+                                             max_length=LIMITS["scenarios"])
+
+    @classmethod
+    def _presence_problems(cls, raw: dict) -> list:
+        if "grid" not in raw and "members" not in raw:
+            return [note(("grid",), "missing; expected family.grid (a grid of perturbations) or family.members (a list)")]
+        return []
+
+
+@dataclass(frozen=True, repr=False)
+class FamilyMember(Result):
+    """One member of a plant family.
+
+    Attributes
+    ----------
+    name : str
+        Its name in tables and figures.
+    changes : dict
+        Key path -> value (a factor with ``perturb = "relative"``).
+
+    Examples
+    --------
+    >>> FamilyMember("gain +30 %", {"plant.num[0]": 1.3}).changes
+    {'plant.num[0]': 1.3}
+    """
+
+    name: str
+    changes: dict
+
+
+@dataclass(frozen=True, repr=False)
+class FamilySpec(Result):
+    """A validated ``[family]``: every member, grid combinations first.
+
+    Attributes
+    ----------
+    perturb : {"relative", "absolute"}
+        How member values apply.
+    members : tuple of FamilyMember
+        Grid combinations, then listed members.
+    scenarios : tuple of str or None
+        Scenarios run on each member (None: all).
+
+    Examples
+    --------
+    >>> FamilySpec("relative", (FamilyMember("x", {"plant.input_delay": 1.2}),), None).members[0].name
+    'x'
+    """
+
+    perturb: str
+    members: tuple
+    scenarios: tuple | None = None
+
+
+@section
+class SweepTable(Checked):
+    """``[sweep]``: qLTR designs over an alpha x rho grid."""
+
+    alpha: Values = fld(..., "a list of alpha values in (-1, 1), not 0, or a table {start, stop, num}")
+    rho: Values = fld(..., "a list of rho values > 0, or a table {start, stop, num} (log spaced)")
+    scenario: Text | None = fld(None, "a scenario name (for the settling time)")
+
+    def _problems(self) -> list:
+        out = []
+        na = self.alpha.num if isinstance(self.alpha, RangeSpec) else len(self.alpha)
+        nr = self.rho.num if isinstance(self.rho, RangeSpec) else len(self.rho)
+        if na * nr > LIMITS["sweep"]:
+                return [note((), f"{na} alpha x {nr} rho = {na * nr} designs; at most {LIMITS['sweep']}")]
+        alpha = self.alpha.values(log=False) if isinstance(self.alpha, RangeSpec) else self.alpha
+        for a in alpha:
+            if not (-1 < a < 1) or a == 0:
+                out.append(bad(("alpha",), list(alpha), f"alpha values inside (-1, 1) and not 0 (eq. 2.47); {a:g} is not"))
+                break
+        if isinstance(self.rho, RangeSpec):
+            if self.rho.start <= 0 or self.rho.stop <= 0:
+                out.append(bad(("rho",), {"start": self.rho.start, "stop": self.rho.stop, "num": self.rho.num},
+                               "a log-spaced range with start > 0 and stop > 0"))
+        elif any(r <= 0 for r in self.rho):
+            out.append(bad(("rho",), list(self.rho), "rho values > 0"))
+        return out
+
+
+@dataclass(frozen=True, repr=False)
+class SweepSpec(Result):
+    """A validated ``[sweep]``: the alpha and rho values and the scenario timed in each cell.
+
+    Attributes
+    ----------
+    alpha, rho : tuple of float
+        Grid values.
+    scenario : str or None
+        Scenario whose settling time each cell reports.
+
+    Examples
+    --------
+    >>> SweepSpec((-0.9, -0.5), (1e2, 1e4), None).alpha
+    (-0.9, -0.5)
+    """
+
+    alpha: tuple
+    rho: tuple
+    scenario: str | None = None
+
+
+def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) -> tuple[FamilySpec | None, list]:
+    """The members of ``t`` on ``plant``, or the problems (``(key path, expected-or-note, value)``).
+
+    Parameters
+    ----------
+    t : FamilyTable
+        The structurally valid table.
+    plant : PlantSpec or None
+        The nominal plant (None when it is invalid: only size checks run).
+    scenario_names : list of str or None
+        The file's scenario names (None when the scenarios are invalid).
+
+    Returns
+    -------
+    (FamilySpec or None, list)
+        The family and an empty list, or None and the problems as ``(key, message)`` pairs, the
+        message starting with ``=`` (a value and what was expected) or not (a note).
+    """
+    problems: list[tuple[str, str]] = []
+    n_grid = math.prod(len(v) for v in t.grid.values()) if t.grid else 0
+    n_list = len(t.members) if t.members else 0
+    if n_grid + n_list > LIMITS["members"]:
+        what = f"{n_grid} grid combinations" + (f" + {n_list} listed members" if n_list else "")
+        return None, [("family.grid" if t.grid else "family.members",
+                       f"makes {what} = {n_grid + n_list} members; at most {LIMITS['members']} "
+                       "(use fewer values or list the members you need)")]
+    if t.scenarios is not None and scenario_names is not None:
+        for x in t.scenarios:
+            if x not in scenario_names:
+                problems.append(("family.scenarios", f"'{x}' is not a scenario name{near(x, scenario_names)}; "
+                                 f"scenarios are: {', '.join(scenario_names) or 'none'}"))
+    if plant is None:
+        return None, problems
+    paths = perturbable_paths(plant)
+
+    def known(key: str, path: str) -> bool:
+        if path not in paths:
+            problems.append((key, f"'{path}' is not a plant value that can be perturbed{near(path, list(paths), 0.6)}; "
+                             f"e.g. {', '.join(list(paths)[:4])}"))
+        return path in paths
+
+    def value(key: str, path: str, v: Any) -> float | None:
+        if not is_number(v) or not math.isfinite(v):
+            rel = " (a factor on the nominal value)" if t.perturb == "relative" else ""
+            problems.append((key, f"= {v!r}: expected a number{rel}"))
+            return None
+        why = check_perturbed_value(plant, path, float(v), t.perturb)
+        if why:
+            problems.append((key, f"= {float(v)!r}: expected {why}"))
+            return None
+        return float(v)
+
+    members: list[FamilyMember] = []
+    axes = []
+    for path, vals in (t.grid or {}).items():
+        if known(f'family.grid."{path}"', path):
+            axes.append((path, [value(f'family.grid."{path}"[{i}]', path, v) for i, v in enumerate(vals)]))
+    if not problems and axes:
+        for combo in itertools.product(*[v for _, v in axes]):
+            ch = {path: val for (path, _), val in zip(axes, combo)}
+            members.append(FamilyMember(", ".join(f"{k.removeprefix('plant.')}={v:g}" for k, v in ch.items()), ch))
+    for i, m in enumerate(t.members or ()):
+        name = m.get("name", f"member {i}")
+        if not isinstance(name, str) or not name.strip():
+            problems.append((f"family.members[{i}].name", f"= {name!r}: expected a name (a non-empty string)"))
+        ch = {}
+        for path, v in m.items():
+            if path != "name" and known(f'family.members[{i}]."{path}"', path):
+                got = value(f'family.members[{i}]."{path}"', path, v)
+                if got is not None:
+                    ch[path] = got
+        if len(m) == (1 if "name" in m else 0):
+            problems.append((f"family.members[{i}]", 'changes nothing; give at least one "key path" = value'))
+        members.append(FamilyMember(str(name), ch))
+    if problems:
+        return None, problems
+    return FamilySpec(t.perturb, tuple(members), t.scenarios), []
+
+
+def expand_sweep(t: SweepTable) -> SweepSpec:
+    """The alpha and rho values of a valid ``[sweep]`` (sizes were checked by :class:`SweepTable`).
+
+    Parameters
+    ----------
+    t : SweepTable
+        The validated table.
+
+    Returns
+    -------
+    SweepSpec
+    """
+    alpha = t.alpha.values(log=False) if isinstance(t.alpha, RangeSpec) else tuple(t.alpha)
+    rho = t.rho.values(log=True) if isinstance(t.rho, RangeSpec) else tuple(t.rho)
+    return SweepSpec(alpha, rho, t.scenario)

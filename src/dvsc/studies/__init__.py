@@ -1,1 +1,0 @@
-"""Thesis studies as library calls (one module per example)."""
