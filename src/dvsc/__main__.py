@@ -39,6 +39,11 @@ def _maybe_interrupt(phase: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status."""
+    # dvsc's matrices are small (n <= ~40): OpenBLAS worker threads only add
+    # hand-off cost there (a 4x2 dgetrs took 8 ms with threads vs 1 us per
+    # column without, on a loaded 2-core machine). A user's setting wins.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     if hasattr(signal, "SIGINT"):
         signal.signal(signal.SIGINT, _leave_now)
     _maybe_interrupt("start")

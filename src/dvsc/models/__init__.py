@@ -35,6 +35,19 @@ from .disk_drive import (
     goh_plant,
     goh_plant_discrete,
 )
+from .disturbances import (
+    FilteredNoise,
+    Harmonics,
+    NoiseModel,
+    PsdNoise,
+    as_disturbances,
+    force_noise,
+    nrro,
+    nrro_psd,
+    rro,
+    sensor_noise,
+    stationary_covariance,
+)
 from .rpv import RPV_TABLE_3_1_EIGENVALUES, RPVParameters, rpv_matrices, rpv_plant
 from .windage import (
     WindageParameters,
@@ -68,6 +81,17 @@ __all__ = [
     "disk_drive_matrices",
     "windage_matrices",
     "rpv_matrices",
+    "rro",
+    "nrro",
+    "nrro_psd",
+    "sensor_noise",
+    "force_noise",
+    "Harmonics",
+    "FilteredNoise",
+    "PsdNoise",
+    "NoiseModel",
+    "as_disturbances",
+    "stationary_covariance",
 ]
 
 
