@@ -8,8 +8,10 @@ a traceback from deep inside numpy.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 
@@ -27,6 +29,10 @@ __all__ = [
     "SystemData",
     "as_system",
     "reject_text",
+    "is_system",
+    "system_args",
+    "positive_int",
+    "real_array",
 ]
 
 
@@ -224,10 +230,74 @@ class SystemData:
         return self.dt is not None
 
 
-def _is_system(x: Any) -> bool:
-    # duck-typed so that importing dvsc does not import python-control
+def is_system(x: Any) -> bool:
+    """Whether ``x`` is a python-control ``StateSpace`` or ``TransferFunction``.
+
+    Duck-typed by module and class name, so that asking does not import
+    python-control (its import costs ~1.3 s CPU).
+
+    Examples
+    --------
+    >>> is_system([[1.0]])
+    False
+    """
     mod = type(x).__module__ or ""
     return mod.startswith("control") and type(x).__name__ in ("StateSpace", "TransferFunction")
+
+
+_is_system = is_system  # former private name, kept for callers of wave 1
+
+
+def positive_int(x: Any, name: str, *, minimum: int = 1) -> int:
+    """An integer >= ``minimum`` (bools, floats with a fraction and text are refused).
+
+    Examples
+    --------
+    >>> positive_int(3, "n_steps")
+    3
+    >>> positive_int(2.5, "n_steps")
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: n_steps must be an integer >= 1; got float 2.5
+    """
+    if isinstance(x, bool) or isinstance(x, (str, bytes)):
+        raise InputError(f"{name} must be an integer >= {minimum}; got {_describe(x)}")
+    try:
+        v = int(x)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be an integer >= {minimum}; got {_describe(x)}") from None
+    if v != x:
+        raise InputError(f"{name} must be an integer >= {minimum}; got {_describe(x)}")
+    if v < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}; got {v}")
+    return v
+
+
+def real_array(x: Any, name: str, *, ndim: int | None = None, finite: bool = True) -> np.ndarray:
+    """A real float array of any shape (or exactly ``ndim`` dimensions); text and complex refused.
+
+    Examples
+    --------
+    >>> real_array([[1, 2], [3, 4]], "M", ndim=2).dtype
+    dtype('float64')
+    """
+    reject_text(x, name, "a real array")
+    try:
+        a = np.asarray(x)
+    except Exception as exc:  # ragged lists and the like
+        raise InputError(f"{name} must be a real array; got {_describe(x)} ({exc})") from None
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise InputError(f"{name} must be a real array; got {_describe(x)}")
+    if np.iscomplexobj(a):
+        if np.any(np.imag(a) != 0):
+            raise InputError(f"{name} must be real; got complex entries")
+        a = np.real(a)
+    a = a.astype(float)
+    if ndim is not None and a.ndim != ndim:
+        raise InputError(f"{name} must have {ndim} dimension(s); got shape {a.shape}")
+    if finite and not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite; got a non-finite entry")
+    return a
 
 
 def as_system(
@@ -285,7 +355,7 @@ def as_system(
     ...
     dvsc.errors.InputError: sys must be a discrete system: give dt (the sample time in s) with plain matrices, or pass a discrete control.StateSpace
     """
-    if _is_system(sys_or_A):
+    if is_system(sys_or_A):
         if B is not None or C is not None or D is not None:
             raise InputError(f"{name} is a {type(sys_or_A).__name__}; do not also pass B, C or D")
         A_, B_, C_, D_, sdt = as_statespace_arrays(sys_or_A, name)
@@ -316,3 +386,92 @@ def as_system(
     if domain == "continuous" and sdt is not None:
         raise InputError(f"{name} must be a continuous system; got a discrete one (dt={sdt})")
     return SystemData(A_, B_, C_, D_, sdt)
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def system_args(
+    *names: str,
+    domain: Literal["discrete", "continuous", "any"] = "discrete",
+    dt: str | None = None,
+    keyword: bool = False,
+    extra: tuple[str, ...] = (),
+) -> Callable[[_F], _F]:
+    """Decorator: the argument ``names[0]`` may be a system standing for the matrices ``names``.
+
+    ``lqr_hyperplane(sys, Qd, alpha)`` then means ``lqr_hyperplane(A, B, Qd,
+    alpha)`` with the matrices (and sample time) of ``sys``, converted by
+    :func:`as_system`, so a continuous system where a discrete one is needed
+    is one clear :class:`InputError`. Plain matrices pass through untouched.
+
+    Parameters
+    ----------
+    names : str
+        The matrix parameters, in the function's order (``"A", "B"`` or
+        ``"A", "B", "C"`` ...); a system passed for the first stands for all.
+    domain : {"discrete", "continuous", "any"}
+        What the function needs.
+    dt : str, optional
+        Name of the function's sample-time keyword: filled from a discrete
+        system, and checked against it when also given.
+    keyword : bool
+        The matrices are keyword arguments (``dvsc_law(..., A=sys)``), not
+        the leading positional ones.
+    extra : tuple of str
+        Keyword-only matrix parameters also filled from the system when not given.
+
+    Returns
+    -------
+    Callable
+        The decorator.
+
+    Raises
+    ------
+    InputError
+        At call time: a system together with explicit matrices, a wrong domain,
+        a ``dt`` that contradicts the system's.
+
+    Examples
+    --------
+    >>> @system_args("A", "B", dt="ts")
+    ... def n_states(A, B, *, ts=None):
+    ...     return len(A), ts
+    >>> import control
+    >>> n_states(control.ss([[1.0]], [[1.0]], [[1.0]], [[0.0]], 0.5))
+    (1, 0.5)
+    """
+
+    def deco(fn: _F) -> _F:
+        @functools.wraps(fn)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            first = kwargs.get(names[0]) if keyword else (args[0] if args else kwargs.get(names[0]))
+            if not is_system(first):
+                return fn(*args, **kwargs)
+            mats = _system_matrices(first, names, kwargs, domain, dt, extra)
+            if keyword or not args:
+                kwargs.update(mats)
+                return fn(*args, **kwargs)
+            lead = [mats.pop(k) for k in names]
+            kwargs.update(mats)
+            return fn(*lead, *args[1:], **kwargs)
+
+        return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
+def _system_matrices(sys: Any, names: tuple[str, ...], kwargs: dict, domain: str, dt: str | None,
+                     extra: tuple[str, ...]) -> dict[str, Any]:
+    for k in names[1:]:
+        if kwargs.get(k) is not None:
+            raise InputError(f"{names[0]} is a {type(sys).__name__}; do not also pass {k}")
+    given_dt = kwargs.get(dt) if dt else None
+    s = as_system(sys, dt=given_dt, name="the plant", domain=domain)  # type: ignore[arg-type]
+    mats = {k: getattr(s, k) for k in names}
+    for k in extra:
+        if kwargs.get(k) is None:
+            mats[k] = getattr(s, k)
+    if dt and given_dt is None:
+        mats[dt] = s.dt
+    return mats
