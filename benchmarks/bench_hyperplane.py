@@ -16,9 +16,11 @@ instance:
   Clarabel's tolerances tightened to 1e-12. Timed: ``Problem.solve``
   (canonicalisation + solve).
 
-dvsc and cvxpy are timed alternately on each instance (so that a change of
-machine load hits both); the ratio is the median cvxpy time over the median
-dvsc time over all repetitions. The answers are compared in the same
+Each instance times ``--reps`` dvsc calls back to back (after three warm-up
+calls), then ``--reps`` cvxpy solves; the ratio is the median cvxpy time
+over the median dvsc time over all repetitions. (Alternating single calls
+was tried: each dvsc call then runs after a cvxpy solve has flushed the
+caches, and takes about twice as long.) The answers are compared in the same
 normalised coordinates (``max |X_dvsc - X_cvxpy| / max |X_cvxpy|``); on the
 Chapter 5 and rank-deficient-Qd instances the projection is degenerate and
 Clarabel stalls near ``sqrt(tol)``, so ``max_rel_diff`` is taken over the
@@ -133,11 +135,11 @@ def _instance_row(name, A, B, Qd, alpha, reps, opts):
     wn = np.linalg.norm(wp.W)
     s = max(np.linalg.norm(wp.Xd), abs(wp.c) / wn)
     Xh, Wh, ch = wp.Xd / s, wp.W / wn, wp.c / (wn * s)
-    for _ in range(3):  # warm caches
+    for _ in range(3):  # warm up
         nearest_weight(A, B, Qd, alpha)
-    td, tc, status, X = [], [], "", None
-    for _ in range(reps):  # alternate the two, so that load changes hit both alike
-        td += _timed(lambda: nearest_weight(A, B, Qd, alpha), 1)
+    td = _timed(lambda: nearest_weight(A, B, Qd, alpha), reps)
+    tc, status, X = [], "", None
+    for _ in range(reps):
         prob, X = _cvxpy_problem(Xh, Wh, ch)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -182,7 +184,7 @@ def main() -> None:
     import cvxpy as cp  # optional dependency, see _cvxpy_problem
 
     opts = dict(solver="CLARABEL", tol_gap_abs=TOL, tol_gap_rel=TOL, tol_feas=TOL, tol_ktratio=TOL, max_iter=1000)
-    print(f"cvxpy {cp.__version__}, solver CLARABEL, tolerances {TOL:g}; {args.reps} reps per instance, alternated")
+    print(f"cvxpy {cp.__version__}, solver CLARABEL, tolerances {TOL:g}; {args.reps} reps per instance")
     print(f"{'instance':<24} {'dvsc [ms]':>10} {'cvxpy [ms]':>11} {'ratio':>7} {'rel diff':>10} {'KKT':>8} "
           f"{'KKT(Q)':>8} {'its':>4}  status")
     rows = []

@@ -1,7 +1,7 @@
 """Closed-loop simulation throughput (issue 5, item 8).
 
 The Chapter 5 loop (4-state plant, 4-state prediction observer, DVSC law
-with sat; design of :mod:`dvsc.studies.chapter_5_time`), measured as
+with sat; the design of listing C.2, built by ``bench_compile.chapter5``), measured as
 closed-loop steps per second:
 
 * batched: 2e4 trajectories x 2e3 steps, random input disturbance (white
@@ -52,13 +52,18 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    import numba
+    import sys
 
-    from dvsc.models import windage_model
-    from dvsc.simulate import ShapedNoise, simulate_batch, simulate_obdvsc
-    from dvsc.studies.chapter_5_time import chapter_5_loop
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from bench_compile import DESIGN, chapter5
 
-    A, B, C, obs, ctl, design, ts, tpi = chapter_5_loop()
+    from dvsc.models import DiskDriveParameters, windage_model
+    from dvsc.simulate import DvscController, Observer, ShapedNoise, simulate_batch, simulate_obdvsc
+
+    A, B, C, ts, H, G, K, phi = chapter5()
+    obs, ctl = Observer.plant(A, B, C, H), DvscController(A, B, G, K, phi)
+    tpi = float(DiskDriveParameters().tpi)
+    print(f"design: {DESIGN['chapter5']}")
     plant = (A, B, C)
     T, N = (2000, 2000) if args.quick else (20_000, 2_000)
     N1 = 200_000 if args.quick else 2_000_000
@@ -66,7 +71,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     x0 = np.zeros((T, 4))
     x0[:, 0] = rng.uniform(-25, 25, T) / tpi
-    threads = int(numba.config.NUMBA_NUM_THREADS)
+    threads = int(os.environ.get("NUMBA_NUM_THREADS", len(os.sched_getaffinity(0))))
     print(f"Chapter 5 loop: plant 4 states, observer 4 states, sat law; threads = {threads}, "
           f"cpu_count = {os.cpu_count()}, load average = {os.getloadavg()[0]:.2f}")
 
@@ -83,7 +88,7 @@ def main() -> None:
     t_b = best(lambda: simulate_batch(plant, obs, ctl, n_steps=N, ts=ts, n_traj=T, disturbance=dist, seeds=1,
                                       record="none"), args.repeat)
     d_arr = np.empty((T, N))
-    from dvsc.simulate._kernels import filter_batch
+    from dvsc.simulate._filters import filter_batch
 
     f = dist.discrete(ts)
     out = np.zeros((N, T))

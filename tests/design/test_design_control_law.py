@@ -124,3 +124,23 @@ def test_design_control_law_errors():
         dvsc_law(z, z, z, A=A, B=np.hstack([B, B]), G=G, K=K, phi=PHI)
     with pytest.raises(InputError, match="form"):
         sliding_function(z, G, form="other")
+
+
+def test_design_equivalent_feedback_several_inputs_issue_17():
+    # issue 17 form: G (m x n), F = (G B)^-1 (G A - Lambda G); then G A_eq = Lambda G, i.e. each
+    # sliding row is a left eigenvector of A - B F with its own alpha; m = 1 is eq. 4.2
+    rng = np.random.default_rng(17)
+    n, m = 5, 2
+    A_ = rng.standard_normal((n, n))
+    B_ = rng.standard_normal((n, m))
+    G_ = rng.standard_normal((m, n))
+    alphas = np.array([-0.5, -0.8])
+    F = equivalent_feedback(A_, B_, G_, alphas)
+    assert F.shape == (m, n)
+    Aeq = sliding_matrix(A_, B_, G_, alphas)
+    assert np.allclose(G_ @ Aeq, alphas[:, None] * G_, atol=1e-12 * np.abs(G_ @ A_).max())
+    assert np.allclose(equivalent_feedback(A, B, G.reshape(1, -1), -0.6), equivalent_feedback(A, B, G, -0.6))
+    with pytest.raises(DimensionError):
+        equivalent_feedback(A_, B_, G_[:1], alphas)
+    with pytest.raises(InputError, match="G B must be nonzero"):
+        equivalent_feedback(A_, B_, np.vstack([G_[0], G_[0]]), alphas)

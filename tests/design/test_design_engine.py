@@ -49,48 +49,46 @@ def test_design_engine_first_order_finish_is_exact(seed, monkeypatch):
 
 
 def test_design_engine_first_order_finish_is_used():
-    # on strictly complementary problems the finish applies in most cases (this is what makes the
-    # engine fast); it is refused next to a zero eigenvalue (rank-deficient Qd, the Chapter 5 case)
-    used = 0
-    for seed in range(12):
-        Xd, W, c = _full_rank_problem(seed)
-        X_noskip = nearest_psd_on_hyperplane(Xd, W, c)
-        used += X_noskip.iterations >= 1
-    assert used == 12
-    m = engine._linear_finish(np.array([-1e-17, 0.5]), 1, np.eye(2), np.eye(2), np.ones(2), np.ones((1, 1)),
-                              np.ones((1, 1)), 1e-12, 1e-15)
-    assert m is None
+    # on strictly complementary problems the finish applies (it is what makes the engine fast)
+    V, P, s = np.eye(2), np.eye(2), np.array([1.0, -1.0])
+    assert engine._linear_finish(np.array([-1.0, 0.5]), V, P, s, 1e-9, 1e-15) is not None
+    # a near-zero eigenvalue coupled to W (||P_i|| = 1) could change sign over the step: refused
+    assert engine._linear_finish(np.array([-1e-17, 0.5]), V, P, s, 1e-9, 1e-15) is None
+    # an inert one (P_i = 0: in the common null space of Xd and W, as with a rank-deficient Qd) is left out
+    P0 = np.array([[0.0, 0.0], [0.0, 1.0]])
+    basis, E = engine._linear_finish(np.array([-1e-17, 0.5]), V, P0, s, 1e-9, 1e-15)
+    assert basis.shape == (2, 1) and E.shape == (1, 1)
+    # a step too long for first order (step^2 / min|d| above rounding): refused
+    assert engine._linear_finish(np.array([-1.0, 0.5]), V, P, s, 1e-4, 1e-15) is None
 
 
 def test_design_engine_warm_start_rho_grid():
-    # Qd = rho C'C on the Chapter 5 plant: starting each rho from its neighbour's multiplier gives the
-    # same Q (to rounding) in no more dual steps; a PreparedPlant gives exactly nearest_weight's answer
-    from dvsc.models import disk_drive_plant_discrete
-
-    s = disk_drive_plant_discrete()
-    A, B, C = (np.asarray(m) for m in (s.A, s.B, s.C))
-    rhos = np.logspace(2, 17, 31)
-    prep = prepare_plant(A, B)
-    prev, cold_its, warm_its = None, 0, 0
-    for rho in rhos:
-        cold = nearest_weight(A, B, rho * C.T @ C, -0.92)
-        same = prep.weight(rho * C.T @ C, -0.92)
-        warm = prep.weight(rho * C.T @ C, -0.92, start=prev)
-        assert np.array_equal(cold.Q, same.Q)
-        # the two stop at different points within the dual tolerance (16 n eps in the metric
-        # coordinates z); compared there, and in x (through L^-1, condition ~1e4 here) 1e4 x looser
-        Xc, Xw = (w.L.T @ w.Q @ w.L for w in (cold, warm))
-        assert np.max(np.abs(Xc - Xw)) <= 1e-13 * np.max(np.abs(Xc)) + 1e-14 * cold.R
-        T = cold.constraint.T
-        Qc, Qw = (w.Q * np.outer(T, T) for w in (cold, warm))
-        assert np.max(np.abs(Qc - Qw)) <= 1e-9 * np.max(np.abs(Qc))
-        cold_its += cold.iterations
-        warm_its += warm.iterations
-        prev = warm
-    # across rho (same alpha) the neighbour's multiplier saves dual steps overall (78 -> 68 on 31
-    # decades here; across alpha it does not, and the least-squares start is kept there)
+    # Qd = rho Q1: starting each rho from its neighbour's multiplier gives the same Q (to the dual
+    # tolerance) and, on these random plants, fewer dual steps overall (493 -> 418 measured); a
+    # PreparedPlant gives exactly nearest_weight's answer
+    rng = np.random.default_rng(1)
+    cold_its = warm_its = 0
+    for _ in range(3):
+        n = 6
+        A = rng.standard_normal((n, n)) / np.sqrt(n)
+        B = rng.standard_normal((n, 1))
+        M = rng.standard_normal((n, 3))
+        prep, prev = prepare_plant(A, B), None
+        for rho in np.logspace(-2, 4, 13):
+            cold = nearest_weight(A, B, rho * M @ M.T, -0.5)
+            same = prep.weight(rho * M @ M.T, -0.5)
+            warm = prep.weight(rho * M @ M.T, -0.5, start=prev)
+            assert np.array_equal(cold.Q, same.Q)
+            # the two stop at different points within the dual tolerance (16 n eps in the metric
+            # coordinates z, plus the polish in x mapped back: 1e-12); in x (through L^-1) looser by its condition
+            Xc, Xw = (w.L.T @ w.Q @ w.L for w in (cold, warm))
+            assert np.max(np.abs(Xc - Xw)) <= 1e-12 * (np.max(np.abs(Xc)) + cold.R)
+            assert np.max(np.abs(cold.Q - warm.Q)) <= 1e-13 * cold.metric_condition * np.max(np.abs(cold.Q))
+            cold_its += cold.iterations
+            warm_its += warm.iterations
+            prev = warm
     assert warm_its < cold_its
-    assert "PreparedPlant(n=4" in repr(prep)
+    assert "PreparedPlant(n=6" in repr(prep)
 
 
 def test_design_engine_next_multiplier_safeguards():

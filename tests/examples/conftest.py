@@ -26,3 +26,19 @@ def reproduced(tmp_path_factory) -> Path:
 def docs(reproduced) -> dict:
     """``{example key: results.json document}``."""
     return {k: load(reproduced, k) for k in KEYS}
+
+
+class _Reports(dict):
+    """``{key: ExampleReport}`` computed in this process on first use (``dvsc.examples.compute``)."""
+
+    def __missing__(self, key: str):
+        from dvsc.examples import compute
+
+        self[key] = compute(key)
+        return self[key]
+
+
+@pytest.fixture(scope="session")
+def reports() -> _Reports:
+    """The examples computed in-process, shared by the tests that need the study objects."""
+    return _Reports()

@@ -23,13 +23,21 @@ REL = 1e-6
 
 
 @pytest.fixture(scope="module")
-def d():
-    return run_chapter_5_design()
+def d(reports):
+    """The design behind ``dvsc reproduce chapter-5`` (run_chapter_5_design() with its defaults)."""
+    return reports["chapter-5"].study["design"]
 
 
 @pytest.fixture(scope="module")
-def t(d):
-    return run_chapter_5_time(d)
+def t(reports):
+    """Its time-domain runs at rho = 1e14 (run_chapter_5_time(design))."""
+    return reports["chapter-5"].study["time"][0]
+
+
+def test_the_report_uses_the_default_design():
+    d = run_chapter_5_design(rhos=(1e14,), omega=np.logspace(1, 5, 40))
+    assert d.rhos == (1e14,) and ch5.RHOS == (1e14, 1e16, 1e17)
+    assert run_chapter_5_time(d, n_steps=50, method="reference").one_track.n_steps == 50
 
 
 def test_the_example_runs_the_design_file_settings():

@@ -5,12 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dvsc.examples.example_3_1 import STUDY_ARGS, claims, figures, run_example_3_1, step_horizon
+from dvsc.examples.example_3_1 import STUDY_ARGS, claims, figures, step_horizon
 
 
 @pytest.fixture(scope="module")
-def ex31():
-    return run_example_3_1(**STUDY_ARGS)
+def ex31(reports):
+    """The study behind ``dvsc reproduce example-3.1`` (run_example_3_1(**STUDY_ARGS))."""
+    r = reports["example-3.1"].study
+    assert r.rhos == STUDY_ARGS["rhos"] and r.t_final == STUDY_ARGS["t_final"]
+    return r
 
 
 def test_four_cases_and_weights(ex31):

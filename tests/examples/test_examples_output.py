@@ -9,7 +9,7 @@ import pytest
 
 from dvsc.examples import EXAMPLES, ExampleReport, ThesisFigure, claim, write_report
 from dvsc.report.figures import FigureSpec, Panel
-from examples_helpers import KEYS, ROOT, listing, run_dvsc, snapshot
+from examples_helpers import KEYS, ROOT, listing, snapshot
 
 FIGURES = {
     "section-2.1": ["2.2", "2.3", "2.5"],
@@ -104,11 +104,12 @@ def test_people_readable_measured_text(docs):
     assert "yes" in c["section2_1.boundary_layer"]["measured"]
 
 
-def test_rerun_is_byte_identical(reproduced, tmp_path):
-    """Determinism (README): a second run into a fresh directory writes the same bytes, every file."""
+def test_rerun_is_byte_identical(reproduced, reports, tmp_path):
+    """Determinism (README): a second run, here in this process (the first ran in a subprocess), writes the
+    same bytes into a fresh directory: every results.json, page and PNG."""
     out = tmp_path / "again"
-    p = run_dvsc("reproduce", "all", "--out", str(out), "--quiet", timeout=600)
-    assert p.returncode == 0, p.stderr
+    for key in KEYS:
+        write_report(reports[key], out)
     a, b = snapshot(reproduced), snapshot(out)
     assert sorted(a) == sorted(b)
     assert [k for k in a if a[k] != b[k]] == []

@@ -104,3 +104,58 @@ def care_residual_mp(A, B, Q, R, X, N=None) -> float:
         Res = AX + AX.T - LRL + mQ
         den = 2 * mp.mnorm(AX, "f") + mp.mnorm(LRL, "f") + mp.mnorm(mQ, "f")
         return float(mp.mnorm(Res, "f") / den)
+
+
+def _kron_solve(Ac, Res, discrete):
+    """Solve Ac' dX Ac - dX = -Res (discrete) or Ac' dX + dX Ac = -Res in mpmath (Kronecker form)."""
+    n = Ac.rows
+    L = mp.zeros(n * n, n * n)
+    for i in range(n):
+        for j in range(n):
+            r = i * n + j
+            for k in range(n):
+                for l in range(n):
+                    if discrete:
+                        L[r, k * n + l] += Ac[k, i] * Ac[l, j]
+                    else:
+                        if l == j:
+                            L[r, k * n + l] += Ac[k, i]
+                        if k == i:
+                            L[r, k * n + l] += Ac[l, j]
+            if discrete:
+                L[r, r] -= 1
+    rhs = mp.matrix([-Res[i, j] for i in range(n) for j in range(n)])
+    d = mp.lu_solve(L, rhs)
+    out = mp.matrix(n, n)
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = d[i * n + j]
+    return out
+
+
+def riccati_newton_mp(A, B, Q, R, X0, *, discrete, N=None, steps=4):
+    """The exact stabilizing solution near X0 by Newton's method at DPS digits: (X*, K*) as floats.
+
+    Newton converges quadratically from a start accurate to ~1e-12, so 4 steps reach 50 digits; the
+    result is rounded to double only at the end.
+    """
+    n, m = B.shape
+    if N is None:
+        N = np.zeros((n, m))
+    with mp.workdps(DPS):
+        mA, mB, mQ, mR, mN, X = map(to_mp, (A, B, Q, R, N, X0))
+        for _ in range(steps):
+            if discrete:
+                G = mR + mB.T * X * mB
+                K = mp.inverse(G) * (mB.T * X * mA + mN.T)
+                Res = mA.T * X * mA - X - (mB.T * X * mA + mN.T).T * K + mQ
+            else:
+                K = mp.inverse(mR) * (mB.T * X + mN.T)
+                Res = mA.T * X + X * mA - (mB.T * X + mN.T).T * K + mQ
+            X = X + _kron_solve(mA - mB * K, Res, discrete)
+            X = (X + X.T) / 2
+        if discrete:
+            K = mp.inverse(mR + mB.T * X * mB) * (mB.T * X * mA + mN.T)
+        else:
+            K = mp.inverse(mR) * (mB.T * X + mN.T)
+        return to_np(X), to_np(K)

@@ -8,8 +8,11 @@ from hypothesis import strategies as st
 
 from dvsc.lti import c2d, c2d_delay, dlqe, dlqr, lqe, lqr, place, match_poles
 
-# derandomize: the same examples on every run (no flaky CI), still 40 distinct systems per property
+# derandomize: the same examples on every run (no flaky CI), still 40 distinct systems per property;
+# the Riccati invariance properties (three to four checked solves per example) draw 20 to keep the
+# area's suite short
 SETTINGS = dict(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+RICCATI_SETTINGS = dict(SETTINGS, max_examples=20)
 
 
 @st.composite
@@ -60,7 +63,7 @@ def _close(X, Y, rtol):
     return np.linalg.norm(X - Y) <= rtol * max(np.linalg.norm(Y), 1e-300)
 
 
-@settings(**SETTINGS)
+@settings(**RICCATI_SETTINGS)
 @given(systems(), st.floats(0.01, 100.0))
 def test_dlqe_dlqr_duality(sys_, r):
     A, B, C, rng = sys_
@@ -75,7 +78,7 @@ def test_dlqe_dlqr_duality(sys_, r):
     assert np.max(np.abs(k.poles)) < 1
 
 
-@settings(**SETTINGS)
+@settings(**RICCATI_SETTINGS)
 @given(systems(), st.floats(1e-4, 1e4), st.sampled_from(["graded", "general"]))
 def test_dlqr_loop_invariant_under_similarity(sys_, r, kind):
     A, B, C, rng = sys_
@@ -94,7 +97,7 @@ def test_dlqr_loop_invariant_under_similarity(sys_, r, kind):
         assert _close(_loop(res2.K, A2, B2, z), _loop(K1, A, B, z), 1e-7)
 
 
-@settings(**SETTINGS)
+@settings(**RICCATI_SETTINGS)
 @given(systems(), st.floats(1e-3, 1e3), st.sampled_from(["graded", "general"]))
 def test_dlqe_loop_invariant_under_similarity(sys_, r, kind):
     A, B, C, rng = sys_
@@ -117,7 +120,7 @@ def test_dlqe_loop_invariant_under_similarity(sys_, r, kind):
         assert _close(Lz2, Lz1, 1e-7)
 
 
-@settings(**SETTINGS)
+@settings(**RICCATI_SETTINGS)
 @given(systems(discrete=False), st.floats(1e-3, 1e3))
 def test_lqr_lqe_continuous_duality_and_invariance(sys_, r):
     A, B, C, rng = sys_

@@ -11,8 +11,10 @@ def register_all(app: typer.Typer) -> None:
     from . import models as _models
     from . import project as _project
     from . import reproduce as _reproduce
+    from . import tune as _tune
 
     _reproduce.register(app)
     _project.register(app)
     _init.register(app)
+    _tune.register(app)
     _models.register(app)

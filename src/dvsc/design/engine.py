@@ -25,9 +25,10 @@ with bisection fallback. With the eigendecomposition
 
     r'(lam) = -( sum_{i,j in P} Wt_ij^2 + 2 sum_{i in P, j in N} d_i / (d_i - d_j) Wt_ij^2 ),
 
-and since ``W = U S U'`` has rank ``r`` (2 for the LQR constraint), ``Wt``
-is never formed: ``Wt = (V'U) S (V'U)'``, so each step costs one symmetric
-eigendecomposition and a few ``n x r`` products.
+and since ``W = U diag(s) U'`` has rank ``r`` (2 for the LQR constraint:
+``sym(a b') = u1 u1' - u2 u2'``, ``u1, u2 = (a +- b)/2``), ``Wt`` is never
+formed whole: with ``P = V'U`` its blocks are ``P diag(s) P'``, so each step
+costs one symmetric eigendecomposition and a few ``n x r`` products.
 
 Feasibility: some ``X >= 0`` has ``<W, X> = c < 0`` iff ``W`` has a negative
 eigenvalue. ``sym(a b')`` has eigenvalues ``(a'b +- |a||b|)/2`` (closed
@@ -55,8 +56,13 @@ no eigenvalue of ``Xd - lam W`` can change sign over the final Newton step
 ``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the second-order
 terms (at most ``dl^2 / (2 min |d|)``) are below the rounding level, the
 projection at ``lam + dl`` is the first-order update of the current
-eigendecomposition. A neighbouring problem's multiplier can start the
-iteration (``start=``; ``rho`` and ``alpha`` grids, issue 11). A compiled
+eigendecomposition. Eigenvalues at rounding level in the common null space
+of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are inert and
+left out of that test. On the benchmark's 19 problems this takes the dual
+steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A neighbouring
+problem's multiplier can start the iteration (``start=``; along a ``rho``
+grid it saved 15 % of the steps on random plants, along ``alpha`` it does
+not help and the least-squares start is kept). A compiled
 (numba) version of the whole computation was measured at 99x cvxpy, but its
 cold compile took 47-56 s on the 2-core machine under load (the bound asked
 for is ~5 s), so numpy is the one engine; ``benchmarks/bench_hyperplane.py``
@@ -280,7 +286,8 @@ class Constraint:
 
     def normalised(self, Xd: np.ndarray, c: float) -> tuple[float, np.ndarray, float]:
         """``(s, Xd / s, c / (||W|| s))`` with ``s = max(||Xd||, |c| / ||W||)``."""
-        s = max(math.sqrt(float(np.vdot(Xd, Xd))), abs(c) / self.w_norm)
+        x = Xd.ravel()
+        s = max(math.sqrt(float(x @ x)), abs(c) / self.w_norm)
         return s, Xd * (1.0 / s), c / (self.w_norm * s)
 
 
@@ -289,10 +296,11 @@ class Constraint:
 # --------------------------------------------------------------------------
 
 
-def _derivative(d: np.ndarray, k: int, P: np.ndarray, s: np.ndarray) -> float:
+def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.ndarray) -> float:
     """``r'(lam)`` (module docstring) from the eigenvalues ``d`` (ascending, ``d[:k] <= 0 < d[k:]``) and ``P = V'U``.
 
-    ``W = U diag(s) U'``; ``Wt = P diag(s) P'`` is used blockwise, never formed whole.
+    ``dl`` is ``d`` as Python floats; ``W = U diag(s) U'``; ``Wt = P diag(s) P'``
+    is used blockwise, never formed whole.
     """
     n = d.size
     if k == n:
@@ -308,12 +316,13 @@ def _derivative(d: np.ndarray, k: int, P: np.ndarray, s: np.ndarray) -> float:
         return -s_pp
     dp = d[k:, None]
     Dm = dp / (dp - d[:k])
-    noise = _TIE_ULPS * n * EPS * max(-float(d[0]), float(d[-1]))
-    if float(d[k] - d[k - 1]) <= noise:  # the smallest d_i - d_j of the (P, N) block (d ascending)
+    noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
+    if dl[k] - dl[k - 1] <= noise:  # the smallest d_i - d_j of the (P, N) block (d ascending)
         den = dp - d[:k]
         Dm[den <= noise] = 0.5
     Wpn = Psp @ P[:k].T  # the (P, N) block of Wt
-    return -(s_pp + 2.0 * float(np.vdot(Dm, Wpn * Wpn)))
+    Wpn *= Wpn
+    return -(s_pp + 2.0 * float(Dm.ravel() @ Wpn.ravel()))  # (np.vdot costs 1.9 us in dispatch here)
 
 
 def _linear_finish(
@@ -370,9 +379,11 @@ def dual_newton(
         The one-sided search passes ``|lam| > 1e30``: the constraint is only
         approached asymptotically.
     """
-    tol_scale = _DUAL_ULPS * Xh.shape[0] * EPS
+    n = Xh.shape[0]
+    tol_scale = _DUAL_ULPS * n * EPS
+    root_n = math.sqrt(n)
     W = (U * s) @ U.T
-    lo, hi, step = -np.inf, np.inf, 0.0
+    lo, hi, step = -math.inf, math.inf, 0.0
     best: tuple | None = None
     it = 0
     eigh = _lapack.eigh
@@ -381,21 +392,30 @@ def dual_newton(
         k = int(d.searchsorted(0.0, "right"))  # d ascending: d[:k] <= 0 < d[k:]
         P = V.T @ U
         r = float(d[k:] @ ((P[k:] * P[k:]) @ s)) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
-        tol = tol_scale * (sum(map(abs, d.tolist())) + abs(ch))
         if best is None or abs(r) < abs(best[0]):
             best = (r, lam, d, V, k)
-        if abs(r) <= tol:
+        # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
+        # bounds it, and the exact sum is needed only where |r| or the last step come near it
+        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs(ch))
+        dl = d.tolist()
+        tol = tol_scale * (sum(map(abs, dl)) + abs(ch)) if abs(r) <= bound else None
+        if tol is not None and abs(r) <= tol:
             break
         if r > 0:
             lo = lam
         else:
             hi = lam
-        if hi - lo < np.inf and hi - lo <= _BRACKET_ULPS * EPS * max(abs(lo), abs(hi)):
+        if hi - lo < math.inf and hi - lo <= _BRACKET_ULPS * EPS * max(abs(lo), abs(hi)):
             break
-        dr = _derivative(d, k, P, s)
+        dr = _derivative(d, dl, k, P, s)
         new, step = _next_multiplier(lam, r, dr, lo, hi, step)
-        if dr < 0 and new == lam - r / dr:  # a Newton step (not bisection): try to finish it linearly
-            face = _linear_finish(d, V, P, s, new - lam, tol)
+        step_ = new - lam
+        # a Newton step (not bisection) short enough for first order (dl^2 <= m tol needs at least
+        # dl^2 <= max|d| bound): finish it without another eigendecomposition if that is exact
+        if dr < 0 and new == lam - r / dr and step_ * step_ <= max(-dl[0], dl[-1]) * bound:
+            if tol is None:
+                tol = tol_scale * (sum(map(abs, dl)) + abs(ch))
+            face = _linear_finish(d, V, P, s, step_, tol)
             if face is not None:
                 return new, face[0], face[1], it
         lam = new
@@ -405,10 +425,10 @@ def dual_newton(
 
 def _next_multiplier(lam: float, r: float, dr: float, lo: float, hi: float, step: float) -> tuple[float, float]:
     """Newton step if it stays inside the bracket, else bisection, else a doubling one-sided step."""
-    cand = lam - r / dr if dr < 0 else np.nan
+    cand = lam - r / dr if dr < 0 else math.nan
     if lo < cand < hi:
         return cand, step
-    if np.isfinite(lo) and np.isfinite(hi):
+    if math.isfinite(lo) and math.isfinite(hi):
         return 0.5 * (lo + hi), step
     # one-sided: r is 1-Lipschitz (||W|| = 1), so the root is at least |r| away
     step = max(abs(r), 2 * step)

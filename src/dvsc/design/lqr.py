@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .._result import Result
+from .._tol import TINY
 from ..errors import DesignError, InputError
 from ..lti import dlqr, left_eigenvector
 from . import _lapack, engine
@@ -89,6 +90,12 @@ class HyperplaneDesign(Result):
         The plant (kept for :meth:`to_statespace`; not in ``to_dict``).
     dt : float or None
         Sample time when known (from a discrete system or ``dt=``).
+
+    Examples
+    --------
+    >>> d = lqr_hyperplane([[0.5]], [[1.0]], [[1.0]], 0.3)
+    >>> round(d.alpha_rel_error, 12), d.summary()["method"]
+    (0.0, 'constrained')
     """
 
     _plot_kind: ClassVar[str] = "hyperplane_design"
@@ -186,7 +193,7 @@ def design(
     """Steps 2-4 of the module docstring for a computed weight (checked inputs; used by the public functions)."""
     alpha, n, T = ws.alpha, A.shape[0], ws.constraint.T
     eq = np.linalg.eigvalsh(ws.Q * np.multiply.outer(T, T))
-    qmin = float(eq[0] / max(abs(eq[-1]), abs(eq[0]), np.finfo(float).tiny))
+    qmin = float(eq[0] / max(abs(eq[-1]), abs(eq[0]), TINY))
     if qmin < Q_INDEFINITE:
         raise DesignError(
             f"the {ws.method} weight Q is indefinite (smallest/largest eigenvalue {qmin:.3g} in scaled "

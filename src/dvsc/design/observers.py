@@ -47,6 +47,11 @@ class ScaledModel(Result):
         The scaled model.
     M, Minv : ndarray
         ``diag(xmax)`` and its inverse (listing A.1's ``L``).
+
+    Examples
+    --------
+    >>> scale_by_max([[1.0]], [[1.0]], [[1.0]], [4.0]).Bs.tolist()
+    [[0.25]]
     """
 
     As: np.ndarray
@@ -148,6 +153,12 @@ class ObserverGain(Result):
         ``"place"`` or ``"dlqe"``.
     kalman : DiscreteKalmanResult or None
         The scaled ``dlqe`` design.
+
+    Examples
+    --------
+    >>> og = prediction_observer_gain([[0.5]], [[1.0]], method="place", poles=[0.1])
+    >>> round(float(og.H[0, 0]), 12), og.method
+    (0.4, 'place')
     """
 
     H: np.ndarray

@@ -62,6 +62,12 @@ class PlacementHyperplane(Result):
         The input matrix (for :meth:`to_statespace`; not in ``to_dict``).
     dt : float or None
         Sample time when known.
+
+    Examples
+    --------
+    >>> d = placement_hyperplane([[1.0, 0.1], [0.0, 1.0]], [[0.005], [0.1]], [0.5, 0.8], 0.8)
+    >>> d.lam, d.surface_poles.round(10).tolist()
+    (0.8, [(0.5+0j)])
     """
 
     _plot_kind: ClassVar[str] = "placement_hyperplane"

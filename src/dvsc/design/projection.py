@@ -44,6 +44,12 @@ class HyperplaneProjection(Result):
     psd : bool
     factor : (n, r) ndarray or None
         ``Y`` with ``X = Y Y'`` (PSD case).
+
+    Examples
+    --------
+    >>> p = nearest_symmetric_on_hyperplane([[1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, 0.0]], 3.0)
+    >>> p.psd, p.iterations
+    (False, 0)
     """
 
     X: np.ndarray

@@ -42,6 +42,12 @@ class QLTRDesign(Result):
     method : str
     dt : float or None
         Sample time when known.
+
+    Examples
+    --------
+    >>> q = qltr_hyperplanes([[0.5]], [[1.0]], [[1.0]], [[0.1]], 0.3, [1.0, 10.0], dt=0.1)
+    >>> q.gains().shape, q.compensator(0).dt
+    ((2, 1), 0.1)
     """
 
     _plot_kind: ClassVar[str] = "qltr_design"

@@ -88,6 +88,12 @@ class TangConstraint(Result):
         coordinates (computed in the exact power-of-two scaled ones, ``x = T x_s``).
     T : (n,) ndarray
         The scaling.
+
+    Examples
+    --------
+    >>> c = tang_constraint([[0.5]], [[1.0]], 0.3)
+    >>> c.residual([[0.5666666666666667]], 1.0) < 1e-15
+    True
     """
 
     alpha: float
@@ -157,6 +163,24 @@ class WeightProblem(Result):
     ``min ||X - Xd||_F  s.t.  <W, X> = c  (and X >= 0)`` with ``X = L_s' Q_s L_s``,
     ``Xd = L_s' Qd_s L_s``, ``W = sym(v_z w_z')``, ``c = -R``: exactly what the
     engine solves inside :func:`nearest_weight` (and what the benchmark hands to cvxpy).
+
+    Attributes
+    ----------
+    Xd, W : (n, n) ndarray
+    c : float
+    L_s, T, vz, wz : ndarray
+        Metric basis (scaled coordinates), scaling, constraint vectors in ``z``.
+    Qd : (n, n) ndarray
+    R : float
+    metric : str
+    metric_condition : float
+    constraint : TangConstraint
+
+    Examples
+    --------
+    >>> wp = weight_problem([[0.5]], [[1.0]], [[1.0]], 0.3)
+    >>> wp.metric, wp.W.shape
+    ('reachability', (1, 1))
     """
 
     Xd: np.ndarray
@@ -201,6 +225,12 @@ class WeightSolution(Result):
     metric_condition : float
         1-norm condition estimate of ``L`` in scaled coordinates.
     constraint : TangConstraint
+
+    Examples
+    --------
+    >>> w = nearest_weight([[0.5]], [[1.0]], [[1.0]], 0.3)
+    >>> w.method, w.relative_distance is not None
+    ('constrained', True)
     """
 
     Q: np.ndarray
@@ -232,6 +262,12 @@ class PreparedPlant:
     n : int
         Number of states.
     metric : str
+
+    Examples
+    --------
+    >>> p = prepare_plant([[0.5]], [[1.0]])
+    >>> p.n, p.metric
+    (1, 'reachability')
     """
 
     __slots__ = ("_plant",)
@@ -277,8 +313,8 @@ def _solve(plant: engine.Plant, Qd: np.ndarray, alpha: float, R: float, method: 
         (Q_s, mult, mult_h), its = engine.solve_least_squares(con, Xd, R), 0
     L_s, T = plant.L_s, plant.T
     D = L_s.T @ Q_s @ L_s - Xd
-    dist = math.sqrt(float(np.vdot(D, D)))
-    nxd = math.sqrt(float(np.vdot(Xd, Xd)))
+    D, x = D.ravel(), Xd.ravel()
+    dist, nxd = math.sqrt(float(D @ D)), math.sqrt(float(x @ x))
     vs, ws = con.vs, con.ws
     resid = abs(R + float(ws @ (Q_s @ vs))) / (R + float(abs(ws) @ (abs(Q_s) @ abs(vs))))
     return WeightSolution(

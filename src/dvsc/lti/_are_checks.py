@@ -15,7 +15,6 @@ Which weights are accepted (``lq=True`` is the LQR / Kalman use):
 
 from __future__ import annotations
 
-import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -28,7 +27,7 @@ from .scaling import pbh_margins, unstable_modes
 
 __all__ = [
     "Problem", "check_problem", "check_hermitian", "check_weights", "pbh_precheck", "diagnose", "pencil",
-    "pencil_condition", "SYMMETRY_REL",
+    "SYMMETRY_REL",
 ]
 
 #: ``||M - M^H||_F <= SYMMETRY_REL ||M||_F`` for a weight to count as Hermitian: weights
@@ -47,10 +46,6 @@ PBH_ZERO_ULPS = 16.0
 #: d merges under a perturbation of order d^2, so closer than sqrt(eps) they cannot be
 #: told from a pair on the boundary.
 BOUNDARY_REL = float(np.sqrt(EPS))
-
-#: Inverse-iteration steps for a pencil eigenvector (the shift is within round-off of
-#: the eigenvalue, so each step gains ~13 digits; three leave margin for close pairs).
-INVERSE_STEPS = 3
 
 
 class Problem(NamedTuple):
@@ -169,32 +164,6 @@ def pencil(A, B, Q, R, N, discrete: bool) -> tuple[np.ndarray, np.ndarray]:
         H[2 * n:, :n], H[2 * n:, n:2 * n], H[2 * n:, 2 * n:] = NH, B.conj().T, R
         J[:2 * n, :2 * n] = np.eye(2 * n)
     return H, J
-
-
-def pencil_condition(H: np.ndarray, J: np.ndarray, lam: complex) -> float:
-    """Condition ``||y|| ||x|| / |y^H J x|`` of the pencil eigenvalue nearest ``lam`` (inverse iteration).
-
-    For a (nearly) defective eigenvalue the iteration lands in the invariant
-    subspace and ``y^H J x`` is small: the condition is then large, as it
-    should be (such eigenvalues move like a root of the perturbation).
-    """
-    N = H.shape[0]
-    shift = lam + (1.0 + abs(lam)) * 1e3 * EPS  # off the eigenvalue itself, so the LU stays finite
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", sla.LinAlgWarning)
-        lu = sla.lu_factor(H - shift * J, check_finite=False)
-        rng = np.random.default_rng(7)
-        x = rng.standard_normal(N) + 1j * rng.standard_normal(N)
-        y = rng.standard_normal(N) + 1j * rng.standard_normal(N)
-        for _ in range(INVERSE_STEPS):
-            x = sla.lu_solve(lu, J @ x, check_finite=False)
-            x /= np.linalg.norm(x)
-            y = sla.lu_solve(lu, J.conj().T @ y, trans=2, check_finite=False)
-            y /= np.linalg.norm(y)
-    d = abs(complex(np.vdot(y, J @ x)))
-    if not np.isfinite(d) or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
-        return float("inf")
-    return 1.0 / d if d > 0 else float("inf")
 
 
 def _pencil_eigenvalues(A, B, Q, R, N, discrete: bool) -> np.ndarray:

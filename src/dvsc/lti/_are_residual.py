@@ -71,6 +71,7 @@ class Evaluation(NamedTuple):
     G: np.ndarray  #: ``R + B^H X B`` (DARE) or ``R`` (CARE)
     bound: float  #: Frobenius norm of the entrywise evaluation-error bound (absolute)
     Gs: GainSolver  #: solves with ``G``
+    Ebound: np.ndarray  #: the entrywise evaluation-error bound itself
 
 
 def _h(M: np.ndarray) -> np.ndarray:
@@ -138,7 +139,9 @@ def evaluate(A, B, Q, R, N, X, *, discrete: bool) -> Evaluation:
     Rv = 0.5 * (Rv + _h(Rv))
     # what the double-double sums themselves may have dropped
     adds = _dd.UNIT * 4.0 * (_abs(first) + _abs(LGL) + np.abs(Q))
-    bound = float(np.linalg.norm(dfirst + dLGL + adds))
+    Eb = dfirst + dLGL + adds
+    Eb = 0.5 * (Eb + Eb.T)
+    bound = float(np.linalg.norm(Eb))
     Kd = _dd.value(K)
     lgl = float(np.linalg.norm(_dd.value(LGL)))
     if discrete:
@@ -148,7 +151,7 @@ def evaluate(A, B, Q, R, N, X, *, discrete: bool) -> Evaluation:
     n = A.shape[0]
     num = (float(np.linalg.norm(Rv)) + bound) * (1.0 + 4.0 * (n + 2) * EPS)
     rel = num / den if den > 0 else (0.0 if num == 0 else np.inf)
-    return Evaluation(Res=Rv, rel=float(rel), K=Kd, Ac=A - B @ Kd, G=Gd, bound=bound, Gs=Gs)
+    return Evaluation(Res=Rv, rel=float(rel), K=Kd, Ac=A - B @ Kd, G=Gd, bound=bound, Gs=Gs, Ebound=Eb)
 
 
 def floating(A, B, Q, R, N, X, *, discrete: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,16 @@ __all__ = ["AccuracyWarning", "check_finite", "is_system"]
 
 
 class AccuracyWarning(UserWarning):
-    """A result was returned, but its a-posteriori error estimate exceeds ``dvsc._tol.ACCURACY_WARN``.
+    """A result was returned, but its a-posteriori error estimate exceeds what the routine promises.
+
+    :mod:`dvsc.lti` warns when the estimated norm-wise relative error of a
+    discretization exceeds 1e-12 (``dvsc.lti.expm.ACCURACY``, stricter than
+    ``dvsc._tol.ACCURACY_WARN``); the message gives the estimate.
+
+    Attributes
+    ----------
+    args : tuple
+        The message, as for every warning.
 
     Examples
     --------

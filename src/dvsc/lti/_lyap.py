@@ -1,14 +1,16 @@
-"""The Lyapunov / Stein operator of a closed loop, factored once by a complex Schur form.
+"""The Lyapunov / Stein operator of a closed loop, factored once by a Schur form.
 
 For a closed-loop matrix ``Ac`` the linearised Riccati equations are
 
 * continuous: ``Omega(Z) = Ac^H Z + Z Ac``,
 * discrete:   ``Omega(Z) = Ac^H Z Ac - Z``.
 
-:class:`LyapunovOperator` computes ``Ac = U T U^H`` (complex Schur) once and
-then applies ``Omega^-1`` and its adjoint in ``O(n^3)`` each: LAPACK
-``ztrsyl`` for the continuous case, a column recurrence with triangular
-solves for the discrete one (Barraud's method on the triangular form). One
+:class:`LyapunovOperator` computes ``Ac = U T U^H`` once (real Schur for a
+real continuous problem, complex otherwise) and then applies ``Omega^-1``
+and its adjoint in ``O(n^3)`` each: LAPACK ``dtrsyl`` / ``ztrsyl`` for the
+continuous case; for the discrete one a single triangular solve with the
+``n^2 x n^2`` Kronecker form up to :data:`KRON_MAX`, a column recurrence with
+triangular solves above (Barraud's method on the triangular form). One
 factorisation serves the Newton corrections, the forward-error estimate and
 the condition estimate, and unlike SciPy's ``solve_discrete_lyapunov`` (a
 Kronecker solve up to n = 12, a bilinear map to a continuous equation above,
@@ -20,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.linalg.lapack import ztrsyl
+from scipy.linalg.lapack import dtrsyl, ztrsyl
 
 from .._tol import TINY
 
@@ -42,10 +44,39 @@ class LyapunovOperator:
         self.discrete = discrete
         self.real = not np.iscomplexobj(Ac)
         self.n = Ac.shape[0]
-        self.T, self.U = sla.schur(np.asarray(Ac, dtype=complex), output="complex", check_finite=False)
-        self.eigenvalues = np.diag(self.T).copy()
+        # real Schur (quasi-triangular, ~4x cheaper) where dtrsyl can use it: real continuous problems
+        self.quasi = self.real and not discrete
+        if self.quasi:
+            self.T, self.U = sla.schur(np.asarray(Ac, dtype=float), output="real", check_finite=False)
+        else:
+            self.T, self.U = sla.schur(np.asarray(Ac, dtype=complex), output="complex", check_finite=False)
+        self._Tc: np.ndarray | None = None if self.quasi else self.T
         self._kron: dict[bool, np.ndarray] = {}
         self._inverse_norm: float | None = None
+
+    @property
+    def Tc(self) -> np.ndarray:
+        """The complex upper-triangular Schur form (from the real one by ``rsf2csf`` when needed)."""
+        if self._Tc is None:
+            self._Tc, _ = sla.rsf2csf(self.T, self.U, check_finite=False)
+        return self._Tc
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of ``Ac`` (the diagonal of :attr:`Tc`, or the 2 x 2 blocks of the real form)."""
+        if not self.quasi:
+            return np.diag(self.T).astype(complex)
+        T, n = self.T, self.n
+        out = np.empty(n, dtype=complex)
+        i = 0
+        while i < n:
+            if i + 1 < n and T[i + 1, i] != 0.0:
+                out[i:i + 2] = np.linalg.eigvals(T[i:i + 2, i:i + 2])
+                i += 2
+            else:
+                out[i] = T[i, i]
+                i += 1
+        return out
 
     # ------------------------------------------------------------------ applying Omega^-1
 
@@ -54,6 +85,8 @@ class LyapunovOperator:
 
     def _from_schur(self, Y: np.ndarray, hermitian: bool) -> np.ndarray:
         Z = self.U @ Y @ self.U.conj().T
+        if self.quasi and not hermitian:
+            return Z
         if not hermitian:
             return Z
         Z = 0.5 * (Z + Z.conj().T)
@@ -74,8 +107,14 @@ class LyapunovOperator:
 
     def _sylv(self, Ct: np.ndarray, *, adjoint: bool) -> np.ndarray:
         # T^H Y + Y T = Ct (Omega), T Y + Y T^H = Ct (adjoint)
-        ta, tb = ("N", "C") if adjoint else ("C", "N")
-        Y, scale, info = ztrsyl(self.T, self.T, Ct, trana=ta, tranb=tb, isgn=1)
+        if self.quasi:
+            if np.iscomplexobj(Ct):
+                return self._sylv(Ct.real, adjoint=adjoint) + 1j * self._sylv(Ct.imag, adjoint=adjoint)
+            ta, tb = ("N", "T") if adjoint else ("T", "N")
+            Y, scale, info = dtrsyl(self.T, self.T, Ct, trana=ta, tranb=tb, isgn=1)
+        else:
+            ta, tb = ("N", "C") if adjoint else ("C", "N")
+            Y, scale, info = ztrsyl(self.T, self.T, Ct, trana=ta, tranb=tb, isgn=1)
         if info < 0:  # pragma: no cover - argument error
             raise np.linalg.LinAlgError(f"ztrsyl argument {-info} is invalid")
         return Y / scale if scale != 1.0 else Y

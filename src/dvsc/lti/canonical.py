@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_vector
+from .._validate import as_vector, reject_text
 from ..errors import DimensionError, InputError
 
 __all__ = ["tf2ss"]
@@ -14,12 +14,20 @@ __all__ = ["tf2ss"]
 
 def _coefficients(x: Any, name: str) -> np.ndarray:
     """A polynomial as a 1-D coefficient vector: a list or a single row, never a column or a matrix."""
-    shape = np.shape(x) if not isinstance(x, (str, bytes)) else ()
+    reject_text(x, name, "a numeric vector")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError):  # ragged lists: as_vector words the error
+        return as_vector(x, name)
+    shape = arr.shape
     if len(shape) > 2 or (len(shape) == 2 and shape[0] != 1):
         raise DimensionError(
             f"{name} must be one polynomial (a list or a single row of coefficients); got shape {shape}: "
             "tf2ss is single-input single-output (a column would be read as several outputs)"
         )
+    if np.iscomplexobj(arr) and np.any(np.imag(arr) != 0):
+        # (checked here: dvsc._validate.as_vector reports this case as "not a numeric vector")
+        raise InputError(f"{name} must be real; got complex coefficients")
     return as_vector(x, name)
 
 

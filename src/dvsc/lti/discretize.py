@@ -41,8 +41,9 @@ PSD_ULPS = 16.0
 def _zoh(A: np.ndarray, B: np.ndarray, ts: float, what: str) -> tuple[np.ndarray, np.ndarray]:
     n, m = B.shape
     M = np.zeros((n + m, n + m))
-    M[:n, :n] = A * ts
-    M[:n, n:] = B * ts
+    with np.errstate(over="ignore", invalid="ignore"):  # reported just below
+        M[:n, :n] = A * ts
+        M[:n, n:] = B * ts
     check_finite(f"{what}: A ts, B ts", M)
     r = expm1_bounded(M, lambda r: _zoh_bound(r, n))
     Ad = r.F[:n, :n].copy()
@@ -202,8 +203,9 @@ def c2d_delay(A: Any, B: Any, ts: float, tau: float) -> tuple[np.ndarray, np.nda
     else:
         Phi2, G2 = np.eye(n), np.zeros((n, m))
     Aa = np.zeros((n + m, n + m))
-    Aa[:n, :n] = Phi1 @ Phi2
-    Aa[:n, n:] = Phi1 @ G2
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported just below
+        Aa[:n, :n] = Phi1 @ Phi2
+        Aa[:n, n:] = Phi1 @ G2
     Ba = np.zeros((n + m, m))
     Ba[:n] = G1
     Ba[n:] = np.eye(m)
@@ -225,9 +227,10 @@ def van_loan_block(A: np.ndarray, W: np.ndarray, ts: float, what: str = "van_loa
     """``int_0^ts e^{A s} W e^{A' s} ds`` for checked real ``A`` and symmetric ``W`` (no definiteness check)."""
     n = A.shape[0]
     M = np.zeros((2 * n, 2 * n))
-    M[:n, :n] = -A * ts
-    M[:n, n:] = W * ts
-    M[n:, n:] = A.T * ts
+    with np.errstate(over="ignore", invalid="ignore"):  # reported just below
+        M[:n, :n] = -A * ts
+        M[:n, n:] = W * ts
+        M[n:, n:] = A.T * ts
     check_finite(f"{what}: A ts, W ts", M)
     r = expm1_bounded(M, lambda r: _van_loan_parts(r, n)[1])
     Qd, bound = _van_loan_parts(r, n)
@@ -239,9 +242,11 @@ def van_loan_block(A: np.ndarray, W: np.ndarray, ts: float, what: str = "van_loa
 def _van_loan_parts(r, n: int) -> tuple[np.ndarray, float]:
     """``Qd = F22' F12`` (as ``F12 + S22' F12``, no cancellation) and its relative error bound."""
     F12, S22 = r.S[:n, n:], r.S[n:, n:]
-    Qd = F12 + S22.T @ F12
     E12, E22 = r.E[:n, n:], r.E[n:, n:]
-    EQ = E12 + E22.T @ np.abs(F12) + np.abs(S22).T @ E12 + (n + 2) * EPS * (np.abs(S22).T @ np.abs(F12) + np.abs(Qd))
+    with np.errstate(over="ignore", invalid="ignore"):  # a non-finite Qd is reported by the caller
+        Qd = F12 + S22.T @ F12
+        aS, aF = np.abs(S22).T, np.abs(F12)
+        EQ = E12 + E22.T @ aF + aS @ E12 + (n + 2) * EPS * (aS @ aF + np.abs(Qd))
     return Qd, relative_bound(Qd, EQ)
 
 

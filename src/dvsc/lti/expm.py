@@ -10,7 +10,8 @@ the identity to small numbers: every entry is then accurate relative to its
 own size (about 2e-16 on the thesis models, against 7e-12 for SciPy).
 
 The evaluation in double carries an entrywise bound ``E`` of its error,
-propagated through the squaring: ``E' = |I + S| E + E |I + S| + E^2 + gamma |S|^2``
+propagated through the squaring: ``E' = |I + S| E + E |I + S| + gamma |S|^2``
+(first order: the ``E^2`` term is dropped, it matters only once the result has no digits left)
 (first the Taylor round-off ``gamma p(|X|)`` and truncation). On a
 non-normal matrix the squaring amplifies round-off by the "hump"
 ``||e^{M t}||``, which the bound sees. When the bound exceeds
@@ -118,7 +119,7 @@ def _double(Xs: np.ndarray, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                 E = E + EPS * np.abs(F)
                 switched = True
             Phi = np.abs(F) if F is not None else np.abs(S + eye)
-            E = Phi @ E + E @ Phi + E @ E
+            E = Phi @ E + E @ Phi
             if F is None:
                 E = E + gN * (np.abs(S) @ np.abs(S))
                 S = S @ S + 2.0 * S
@@ -188,19 +189,28 @@ def expm1_bounded(M: np.ndarray, blocks: Any = None) -> Expm1:
     s = _squarings(Ms)
     Xs = Ms / 2.0**s
     back = d[:, None] * (1.0 / d)[None, :]
-    S, F, E, EF = _double(Xs, s)
-    r = Expm1(S * back, F * back, E * back, EF * back, False)
-    if np.all(np.isfinite(F)) and not judge(r) <= DD_SWITCH:
-        S2, F2, E2, EF2 = _compared(Ms, s)
-        r2 = Expm1(S2 * back, F2 * back, E2 * back, EF2 * back, True)
-        if np.all(np.isfinite(F2)) and judge(r2) < judge(r):
-            r = r2
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite results are the caller's error
+        S, F, E, EF = _double(Xs, s)
+        r = Expm1(S * back, F * back, E * back, EF * back, False)
+        if np.all(np.isfinite(F)) and not judge(r) <= DD_SWITCH:
+            S2, F2, E2, EF2 = _compared(Ms, s)
+            r2 = Expm1(S2 * back, F2 * back, E2 * back, EF2 * back, True)
+            if np.all(np.isfinite(F2)) and judge(r2) < judge(r):
+                r = r2
     return r
 
 
+def _norm(X: np.ndarray) -> float:
+    """Frobenius norm without overflow of the squares (scaled by the largest entry)."""
+    m = float(np.max(np.abs(X))) if X.size else 0.0
+    if m == 0.0 or not math.isfinite(m):
+        return m
+    return m * float(np.linalg.norm(X / m))
+
+
 def _estimate(S: np.ndarray, E: np.ndarray) -> float:
-    ns = float(np.linalg.norm(S))
-    ne = float(np.linalg.norm(E))
+    ns = _norm(S)
+    ne = _norm(E)
     if not math.isfinite(ne):
         return math.inf
     return 0.0 if ne == 0 else ne / max(ns, np.finfo(float).tiny)

@@ -52,6 +52,12 @@ class KalmanResult(Result):
     newton_steps : int
     stability_margin, condition, forward_error, gain_forward_error : float
         As in :class:`dvsc.lti.RiccatiSolution` (for ``P`` and ``L``).
+
+    Examples
+    --------
+    >>> k = lqe([[-1.0]], [[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> k.discrete, bool(k.poles[0].real < 0)
+    (False, True)
     """
 
     _plot_kind: ClassVar[str] = "lti_kalman"
@@ -95,6 +101,12 @@ class DiscreteKalmanResult(Result):
         As in :class:`KalmanResult` (``gain_forward_error`` refers to ``L``).
     Ad, Qd, Rd : ndarray or None
         The discrete data for :func:`lqed` (``None`` otherwise).
+
+    Examples
+    --------
+    >>> k = dlqe([[1.0]], [[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> k.discrete, float(k.L[0, 0]).__round__(6), float(k.Z[0, 0]).__round__(6)
+    (True, 0.618034, 0.618034)
     """
 
     _plot_kind: ClassVar[str] = "lti_kalman"

@@ -77,6 +77,12 @@ class PlacementResult(Result):
         of the order of ``sqrt(backward error)``, intrinsically).
     method : str
         "hessenberg-ackermann" or "scipy-place_poles(scaled)".
+
+    Examples
+    --------
+    >>> res = place([[1.0, 1.0], [0.0, 1.0]], [[0.0], [1.0]], [0.5, 0.25])
+    >>> res.achieved.real.round(12), res.method
+    (array([0.5 , 0.25]), 'hessenberg-ackermann')
     """
 
     _plot_kind: ClassVar[str] = "lti_placement"
@@ -349,8 +355,8 @@ def left_eigenvector(M: Any, lam: complex, *, B: Any | None = None, tol: float =
 
     Examples
     --------
-    >>> left_eigenvector([[0.5, 1.0], [0.0, 0.2]], 0.2).round(6)
-    array([-0.948683,  0.316228])
+    >>> left_eigenvector([[0.5, 0.0], [1.0, 0.2]], 0.2).round(6)
+    array([ 0.957826, -0.287348])
     """
     M = as_square(M, "M")
     n = M.shape[0]

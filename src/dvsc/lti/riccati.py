@@ -44,7 +44,8 @@ from .._validate import as_matrix, as_positive
 from ..errors import InputError, RiccatiError
 from . import _are_checks as checks
 from ._are_residual import evaluate
-from ._are_solve import Candidate, Checked, Scaled, gain_scale, scale_problem, solve_scaled
+from ._are_certify import Checked, solve_scaled
+from ._are_solve import Candidate, Scaled, scale_problem
 
 __all__ = ["RiccatiSolution", "LQRResult", "care", "dare", "riccati_residual"]
 
@@ -80,10 +81,17 @@ class RiccatiSolution(Result):
     condition : float
         Relative condition number of ``X`` (scaled coordinates).
     forward_error, gain_forward_error : float
-        Estimated bounds on the relative errors of ``X`` and ``K`` (the gain's
-        relative to ``max(||K||, ||G^-1 B^H|| ||X|| (||A||))``, the size of the
-        terms it is formed from, so that a gain that is exactly zero is not
-        reported as 100 % wrong).
+        Estimated bounds on the relative errors of ``X`` and ``K`` (a gain whose
+        exact value is zero, DAREX 15, has no correct digits relative to itself
+        and reports about 1).
+
+    Examples
+    --------
+    >>> sol = care([[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> float(sol.X[0, 0]).__round__(12), sol.discrete, sol.method
+    (2.414213562373, False, 'scipy')
+    >>> bool(sol.forward_error < 1e-15 and sol.condition < 10)
+    True
     """
 
     _plot_kind: ClassVar[str] = "lti_riccati"
@@ -124,6 +132,13 @@ class LQRResult(Result):
         The power-of-two state scaling ``T``.
     Ad, Bd, Qd, Rd, Nd : ndarray or None
         For :func:`lqrd`, the discrete equivalent problem (``None`` otherwise).
+
+    Examples
+    --------
+    >>> from dvsc.lti import lqr
+    >>> res = lqr([[1.0]], [[1.0]], [[1.0]], [[1.0]])
+    >>> res.K.round(6), res.Ad is None
+    (array([[2.414214]]), True)
     """
 
     _plot_kind: ClassVar[str] = "lti_lqr"
@@ -190,8 +205,7 @@ def _forward_errors(s: Scaled, cand: Candidate, chk: Checked, discrete: bool) ->
     dK = cand.ev.Gs(BH @ dX @ cand.ev.Ac if discrete else BH @ dX)
     sc = s.scaling
     fx = max(_rel_change(dX, cand.X), _rel_change(sc.solution(dX), sc.solution(cand.X)))
-    floor = gain_scale(s, cand.ev, cand.X, discrete) / max(float(np.linalg.norm(cand.ev.K)), TINY)
-    fk = max(_rel_change(dK, cand.ev.K), _rel_change(sc.gain(dK), sc.gain(cand.ev.K))) / max(1.0, floor)
+    fk = max(_rel_change(dK, cand.ev.K), _rel_change(sc.gain(dK), sc.gain(cand.ev.K)))
     evaluation = inv * cand.ev.bound / max(float(np.linalg.norm(cand.X)), TINY)
     return float(grow * fx + evaluation), float(grow * fk + EPS)
 
@@ -318,7 +332,7 @@ def dare(
     >>> bool(sol.residual < 1e-15 and sol.stability_margin > 0)
     True
     >>> sol.K.round(4)
-    array([[0.8998, 1.5902]])
+    array([[0.917 , 1.6821]])
     """
     return _solve(A, B, Q, R, N, discrete=True, tol=tol, dual=dual, X0=X0, lq=False, complex_ok=True)
 

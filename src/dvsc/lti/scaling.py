@@ -115,7 +115,7 @@ def balance_vector(M: Any) -> np.ndarray:
     --------
     >>> d = balance_vector([[1.0, 1e6], [1e-6, 1.0]])
     >>> d
-    array([1.00000000e+00, 9.53674316e-07])
+    array([8.1920e+03, 1.5625e-02])
     >>> bool(np.all(np.exp2(np.round(np.log2(d))) == d))
     True
     """
@@ -174,7 +174,7 @@ def state_scaling(A: Any, B: Any | None = None, C: Any | None = None) -> np.ndar
     >>> T = state_scaling(A)
     >>> As = np.asarray(A) / T[:, None] * T[None, :]
     >>> float(abs(As[0, 1])), float(abs(As[1, 0]))
-    (1.1920928955078125, 0.8388608)
+    (1.220703125, 0.8192)
     """
     A = as_matrix(A, "A", square=True, complex_ok=True)
     if B is not None:
@@ -277,7 +277,7 @@ class Scaling(Result):
     >>> sc = balance([[0.0, 1e4], [-1e-4, 0.0]], [[0.0], [1e-3]], inputs=True)
     >>> A_s, B_s, _, _ = sc.system([[0.0, 1e4], [-1e-4, 0.0]], [[0.0], [1e-3]])
     >>> K_s = np.array([[1.0, 2.0]])
-    >>> bool(np.allclose(sc.gain(K_s) @ sc.T, sc.S[:, None] * K_s))
+    >>> bool(np.allclose(sc.gain(K_s) * sc.T, sc.S[:, None] * K_s))
     True
     """
 
@@ -351,7 +351,7 @@ def balance(
     --------
     >>> sc = balance([[1.0, 1e6], [0.0, 2.0]], [[0.0], [1.0]], inputs=True)
     >>> sc.T, sc.S
-    (array([1.024e+03, 9.765625e-04]), array([1024.]))
+    (array([5.120000e+02, 9.765625e-04]), array([0.00097656]))
     """
     for flag, name in ((inputs, "inputs"), (outputs, "outputs")):
         if not isinstance(flag, (bool, np.bool_)):

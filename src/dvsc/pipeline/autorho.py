@@ -37,20 +37,23 @@ failing above some rho, constraints rejecting it, or a curve that levels off.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
-from .._format import num
+from .._format import num, percent
 from .._result import Result
 from .._validate import as_positive, as_scalar
 from ..errors import DvscError, InputError
+from ..analysis.loops import compensator_loop
 from ._text import cnum, first_line
 from .criterion import Evaluation, RecoveryCriterion, direct_criterion
-from .diagnostics import PlantDiagnostics
+from .diagnostics import PlantDiagnostics, plant_diagnostics
 from .plant import SampledPlant
 from .target import TargetDesign
 
@@ -70,6 +73,8 @@ DECADE_SLACK = 1e-12
 #: The curve "levels off" (a stated cause) when the last three decades differ by less than this (dB).
 LEVEL_OFF_DB = 0.5
 
+#: How a constraint's reason names a family member (:class:`dvsc.pipeline.family.FamilyConstraint`).
+MEMBER_RE = re.compile(r"member '([^']*)'")
 #: A constraint on a candidate design: ``(rho, design) -> None`` (accepted) or a one-line reason.
 Constraint = Callable[[float, Any], "str | None"]
 
@@ -161,6 +166,16 @@ class AutoRhoResult(Result):
         The hyperplane design at ``rho`` (not in ``to_dict``), reused by the caller.
     evaluations : int
         Designs computed.
+    rho_scale : float
+        ``rho`` (and the scan) are absolute; the search ran in ``rho / rho_scale``
+        (1 unless :func:`auto_rho` was given ``rho_scale``).
+    limiting_member : str or None
+        The family member (constraint) that rejected the designs above the chosen rho.
+    zeros : tuple of ZeroInfo
+        The sampled plant's zeros outside the unit circle, each with its kind
+        (``"sampling"``, ``"continuous-rhp"``, ...) and location, when they limit recovery.
+    crossover, target_crossover : float or None
+        Crossover (rad/s) of the recovered loop at ``rho`` and of the target loop.
 
     Examples
     --------
@@ -182,6 +197,23 @@ class AutoRhoResult(Result):
     message: str
     design: Any = field(default=None, repr=False, metadata={"json": False})
     evaluations: int = 0
+    rho_scale: float = 1.0
+    limiting_member: str | None = None
+    zeros: tuple = ()
+    crossover: float | None = None
+    target_crossover: float | None = None
+
+    @property
+    def rho_relative(self) -> float | None:
+        """``rho / rho_scale``: the choice relative to the plant's own scale (:mod:`dvsc.pipeline.rules_scale`)."""
+        return None if self.rho is None else self.rho / self.rho_scale
+
+    @property
+    def crossover_ratio(self) -> float | None:
+        """Crossover the recovered loop reaches over the target's (None when either is undefined)."""
+        if self.crossover is None or not self.target_crossover:
+            return None
+        return self.crossover / self.target_crossover
 
 
 class _Scan:
@@ -246,8 +278,7 @@ def _find_plateau(points: Sequence[RhoPoint], spread: float, decades: int) -> Pl
     return Plateau(run[0].rho, run[-1].rho, float(level), float(max(p.error_db for p in run) - level))  # type: ignore
 
 
-def _causes(scan: _Scan, best: RhoPoint, diagnostics: PlantDiagnostics | None, rho_max: float) -> str:
-    pts = scan.sorted()
+def _causes(pts: Sequence[RhoPoint], best: RhoPoint, diagnostics: PlantDiagnostics | None, rho_max: float) -> str:
     causes = []
     if diagnostics is not None and diagnostics.zeros_outside.size:
         named = [z.explanation for z in diagnostics.zero_info if z.outside_unit_circle]
@@ -274,11 +305,22 @@ def _decades(rho_min: float, rho_max: float) -> range:
     return range(math.ceil(math.log10(rho_min) - DECADE_SLACK), math.floor(math.log10(rho_max) + DECADE_SLACK) + 1)
 
 
+def _limiting_member(points: Sequence[RhoPoint], rho: float | None) -> str | None:
+    """The member named by the first rejection above ``rho`` (any rejection when there is no ``rho``)."""
+    for p in points:
+        if p.rejected and (rho is None or p.rho > rho):
+            m = MEMBER_RE.search(p.rejected)
+            return m.group(1) if m else None
+    return None
+
+
 def _result(scan: _Scan, rule: str, tol: float, rho: float | None, reached: bool, plateau: Plateau | None,
             cause: str | None, message: str) -> AutoRhoResult:
     pt = None if rho is None else scan.points[rho]
-    return AutoRhoResult(reached, rho, None if pt is None else pt.error_db, tol, rule, scan.sorted(), plateau,
-                         cause, message, None if rho is None else scan.designs.get(rho), len(scan.points))
+    pts = scan.sorted()
+    return AutoRhoResult(reached, rho, None if pt is None else pt.error_db, tol, rule, pts, plateau,
+                         cause, message, None if rho is None else scan.designs.get(rho), len(scan.points),
+                         limiting_member=_limiting_member(pts, rho))
 
 
 def _check_search(tolerance_db: Any, rho_min: Any, rho_max: Any, refine: Any, rule: str) -> tuple[float, float, float]:
@@ -354,7 +396,7 @@ def search_rho(evaluate: Callable[[float], Any], *, tolerance_db: float = DEFAUL
         head = (f"no rho in {span} reaches the tolerance {tol:g} dB; the recovery error is flat within "
                 f"{plateau_db:g} dB at {plateau.level_db:.2f} dB from rho = {num(plateau.rho_start)} to "
                 f"{num(plateau.rho_end)}, so rho = {num(rho)}, the smallest rho on it, is taken")
-    cause = _causes(scan, scan.points[rho], diagnostics, hi_r)
+    cause = _causes(scan.sorted(), scan.points[rho], diagnostics, hi_r)
     return _result(scan, rule, tol, rho, False, plateau, cause,
                    f"{head} with {scan.points[rho].error_db:.2f} dB; limiting cause: {cause}")
 
@@ -378,8 +420,16 @@ def auto_rho(plant: SampledPlant, target: TargetDesign, alpha: float, *, omega: 
              refine: int = 6, rule: str = "smallest", plateau_db: float = PLATEAU_DB,
              plateau_decades: int = PLATEAU_DECADES, constraints: Sequence[Constraint] = (),
              diagnostics: PlantDiagnostics | None = None, lqr_method: str = "constrained",
-             metric: str = "reachability", R: float = 1.0, reuse: bool = True) -> AutoRhoResult:
+             metric: str = "reachability", R: float = 1.0, reuse: bool = True,
+             rho_scale: float = 1.0) -> AutoRhoResult:
     """Choose the qLTR weight rho of ``plant`` for ``alpha`` (module docstring).
+
+    The result also says what limits the choice (issue 11.4): the family
+    member a constraint named (``limiting_member``), the sampled plant's zeros
+    outside the unit circle with their kind and location (``zeros``, computed
+    with :func:`~dvsc.pipeline.diagnostics.plant_diagnostics` when not given
+    and the tolerance is not reached), and the crossover the recovered loop
+    reaches against the target's (``crossover``, ``target_crossover``).
 
     Parameters
     ----------
@@ -396,6 +446,10 @@ def auto_rho(plant: SampledPlant, target: TargetDesign, alpha: float, *, omega: 
         Use :class:`~dvsc.pipeline.criterion.RecoveryCriterion` (default);
         False runs the full design and :func:`~dvsc.analysis.recovery.recovery_error`
         per rho (the reference, for benchmarks and tests).
+    rho_scale : float
+        Search ``rho_rel`` in ``[rho_min, rho_max]`` with ``rho = rho_rel * rho_scale``
+        (``rho_scale = 1 / gain^2`` of :func:`dvsc.pipeline.rules_scale.plant_scales`
+        makes the choice units invariant). The result's ``rho`` and scan are absolute.
 
     Returns
     -------
@@ -419,6 +473,50 @@ def auto_rho(plant: SampledPlant, target: TargetDesign, alpha: float, *, omega: 
     """
     kw = {"omega": omega, "lqr_method": lqr_method, "metric": metric, "R": R}
     ev = RecoveryCriterion(plant, target, alpha, **kw) if reuse else direct_criterion(plant, target, alpha, **kw)
-    return search_rho(ev, tolerance_db=tolerance_db, rho_min=rho_min, rho_max=rho_max, refine=refine, rule=rule,
-                      plateau_db=plateau_db, plateau_decades=plateau_decades, constraints=constraints,
-                      diagnostics=diagnostics)
+    scale = as_positive(rho_scale, "rho_scale")
+    cons = tuple(constraints)
+    if scale != 1.0:
+        ev_abs = ev
+        ev = lambda r: ev_abs(r * scale)  # noqa: E731
+        cons = tuple((lambda c: (lambda r, d: c(r * scale, d)))(c) for c in cons)
+    res = search_rho(ev, tolerance_db=tolerance_db, rho_min=rho_min, rho_max=rho_max, refine=refine, rule=rule,
+                     plateau_db=plateau_db, plateau_decades=plateau_decades, constraints=cons, diagnostics=diagnostics)
+    return _limits(res, plant, target, omega, diagnostics, scale, rho_max)
+
+
+def _limits(res: AutoRhoResult, plant: SampledPlant, target: TargetDesign, omega: Any,
+            diagnostics: PlantDiagnostics | None, scale: float, rho_max: float) -> AutoRhoResult:
+    """Absolute rho, the limiting zeros and the crossover reached vs the target (issue 11.4)."""
+    up = lambda p: dataclasses.replace(p, rho=p.rho * scale)  # noqa: E731
+    scan = tuple(up(p) for p in res.scan) if scale != 1.0 else res.scan
+    plateau = res.plateau if res.plateau is None or scale == 1.0 else dataclasses.replace(
+        res.plateau, rho_start=res.plateau.rho_start * scale, rho_end=res.plateau.rho_end * scale)
+    rho = None if res.rho is None else res.rho * scale
+    cause, message = res.cause, res.message
+    zeros: tuple = ()
+    if not res.reached:
+        diag = diagnostics if diagnostics is not None else plant_diagnostics(plant)
+        zeros = tuple(z for z in diag.zero_info if z.outside_unit_circle)
+        if diagnostics is None and res.rho is not None and cause is not None:
+            best = next(p for p in res.scan if p.rho == res.rho)
+            new = _causes(res.scan, best, diag, rho_max)
+            message = message.replace(f"limiting cause: {cause}", f"limiting cause: {new}")
+            cause = new
+    wc = None
+    wt = target.crossover
+    if res.design is not None:
+        w = target.omega if omega is None else np.asarray(omega, float)
+        wc = compensator_loop(plant.A, plant.B, plant.C, np.atleast_2d(res.design.F), target.H, w,
+                              dt=plant.ts).crossover
+        if wt:
+            reach = (f"the recovered loop crosses over at {num(wc)} rad/s against the target's {num(wt)} rad/s "
+                     f"({percent(100.0 * (wc / wt - 1.0))})" if wc is not None
+                     else f"the recovered loop does not cross 0 dB on the grid (target {num(wt)} rad/s)")
+            message = f"{message}; {reach}"
+            if cause is not None:
+                cause = f"{cause}; {reach}"
+    if scale != 1.0 and rho is not None:
+        message = (f"{message} (rho relative to the plant's gain scale; absolute rho = {num(rho)} "
+                   f"= {num(res.rho)} x {num(scale)})")
+    return dataclasses.replace(res, rho=rho, scan=scan, plateau=plateau, cause=cause, message=message,
+                               rho_scale=scale, zeros=zeros, crossover=wc, target_crossover=wt)

@@ -27,10 +27,12 @@ computed at every frequency and, where it exceeds :data:`REUSE_REL_ERR` of
 the figure never depends on which path computed it by more than that.
 
 The design at each rho is :func:`dvsc.design.lqr_hyperplane` with
-``Qd = rho C'C`` (``C'C`` formed once); when the installed version accepts a
-Riccati warm start ``X0=``, the solution of the nearest rho already designed
-is passed (measured with :func:`dvsc.lti.dlqr` on the 32-state benchmark plant:
-31 ms instead of 65 ms per solve, same gain).
+``Qd = rho C'C`` (``C'C`` formed once), warm-started from the nearest rho
+already designed: ``start=`` (that design: its dual multiplier and Riccati
+solution) where :func:`dvsc.design.lqr_hyperplane` takes it, else ``X0=``
+(its Riccati solution; measured with :func:`dvsc.lti.dlqr` on the 32-state
+benchmark plant: 31 ms instead of 65 ms per solve, same gain). A warm start
+never decides whether a design exists: a failure is retried cold.
 """
 
 from __future__ import annotations
@@ -98,11 +100,13 @@ def _max_db(rel: np.ndarray) -> float:
     return _db(float(np.nanmax(rel)))
 
 
-def _accepts_warm_start() -> bool:
+def _warm_start_keyword() -> str | None:
+    """``"start"`` (a neighbouring design) or ``"X0"`` (a Riccati solution), whichever lqr_hyperplane takes."""
     try:
-        return "X0" in inspect.signature(D.lqr_hyperplane).parameters
+        params = inspect.signature(D.lqr_hyperplane).parameters
     except (TypeError, ValueError):  # a compiled or wrapped function without a signature
-        return False
+        return None
+    return next((k for k in ("start", "X0") if k in params), None)
 
 
 class RecoveryCriterion:
@@ -168,7 +172,7 @@ class RecoveryCriterion:
         self._CX = C @ self._X
         self._absX, self._absY = np.abs(self._X), np.abs(self._Y)
         self._CtC = C.T @ C
-        self._warm = _accepts_warm_start()
+        self._warm = _warm_start_keyword()
         self._solved: dict[float, Any] = {}
         self.designs = 0
         self.direct_evaluations = 0
@@ -179,7 +183,8 @@ class RecoveryCriterion:
         kw: dict[str, Any] = {}
         if self._warm and self._solved:
             near = min(self._solved, key=lambda r: abs(math.log(r / rho)))
-            kw["X0"] = self._solved[near].P  # measured: as good a start as P * (rho / near), and simpler
+            # "start": the design (its multiplier and P); "X0": its P, measured as good a start as P * (rho / near)
+            kw[self._warm] = self._solved[near] if self._warm == "start" else self._solved[near].P
         args = (self.plant.A, self.plant.B, rho * self._CtC, self.alpha)
         opts = {"R": self.R, "method": self.lqr_method, "metric": self.metric}
         try:

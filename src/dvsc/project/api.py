@@ -76,7 +76,8 @@ def _check(path: str | Path) -> tuple[CheckResult, str]:
     got, problems = feasibility(spec)
     if problems:
         raise DesignFileError(spec.path, [f"{spec.path}: {x}" for x in problems])
-    return CheckResult(spec, got.plant, got.diagnostics, got.parameters, got.warnings, got.notes), cache.file_hash(raw)
+    return (CheckResult(spec, got.plant, got.diagnostics, got.parameters, got.warnings, got.notes, got.servo),
+            cache.file_hash(raw))
 
 
 def check_file(path: str | Path) -> CheckResult:
@@ -122,6 +123,13 @@ def _target(chk: CheckResult, omega: np.ndarray) -> Any:
 
     spec = chk.spec
     try:
+        if spec.target.method == "disturbances":
+            from ..design.implemented import kalman_weights  # design-time only
+
+            p = chk.plant
+            w = kalman_weights((p.A, p.B, p.C), chk.servo.disturbances, ts=p.ts)
+            return design_target(p, omega=omega, method="kalman", G=w.G, Q=w.Q * spec.target.q_scale,
+                                 R=float(w.R[0, 0]))
         return design_target(chk.plant, omega=omega, **target_kwargs(spec.target))
     except (DvscError, np.linalg.LinAlgError) as exc:
         key = "target.crossover" if spec.target.method == "crossover" else "target"
@@ -247,14 +255,21 @@ def _design(chk: CheckResult, key: str, *, out: Any, family: bool, say: Callable
     observer = _observer(chk, target)
     analyses, auto = _designs(chk, target, omega, say, chosen_only=False)
     rob = None
-    if family and spec.family is not None:
+    members = family_members(spec) if family and spec.family is not None else []
+    if members:
         say(f"evaluating {len(spec.family.members)} family members")
         a0 = analyses[0]
         names = spec.family.scenarios if spec.family.scenarios is not None else [s.name for s in spec.scenarios]
-        rob = P.evaluate_family(chk.plant, family_members(spec), a0.F, a0.G, chk.parameters, observer, omega=omega,
+        names = [n for n in names if spec.scenario(n).kind != "track-following"]
+        rob = P.evaluate_family(chk.plant, members, a0.F, a0.G, chk.parameters, observer, omega=omega,
                                 scenarios=[scenario_of(spec.scenario(n)) for n in names],
                                 feedforward=spec.observer.feedforward, switching=spec.dvsc.switching)
-    run = DesignRun(chk, target, observer, omega, analyses, 0, auto, rob)
+    servo = None
+    if spec.servo:
+        from .servo_run import servo_design  # design-time only
+
+        servo = servo_design(chk, analyses[0], observer, members=members, say=say)
+    run = DesignRun(chk, target, observer, omega, analyses, 0, auto, rob, servo)
     if out is not None:
         from .output import write_design  # drawing imports matplotlib
 

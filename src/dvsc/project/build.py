@@ -27,7 +27,7 @@ from ..errors import InputError
 from ..lti import tf2ss
 from .schema_plant import ModeSpec, model_parameter_defaults
 
-__all__ = ["plant_of", "perturb", "family_members", "target_kwargs", "hyperplane_kwargs", "scenario_of",
+__all__ = ["plant_of", "perturb", "family_members", "scale_gain", "target_kwargs", "hyperplane_kwargs", "scenario_of",
            "disturbance_system", "observer_kwargs", "frequency_kwargs"]
 
 _IDX = re.compile(r"\[(\d+)\]")
@@ -74,7 +74,10 @@ def perturb(p: Any, changes: dict[str, float], how: str) -> Any:
     """A copy of plant section ``p`` with key-path values changed (``relative``: multiplied; ``absolute``: replaced).
 
     Key paths as in ``[family]``: ``plant.parameters.J``, ``plant.modes[1].frequency_hz``,
-    ``plant.num[0]``, ``plant.A[3][1]``, ``plant.input_delay``. The copy is validated
+    ``plant.num[0]``, ``plant.A[3][1]``, ``plant.input_delay``; then the named factors
+    of ``[family.factors]`` (always relative: ``frequency``, ``damping``, ``mode_gain``
+    on every flexible mode, ``delay``, ``modes[i].frequency`` ...; ``loop_gain`` is
+    applied to the sampled plant by :func:`family_members`). The copy is validated
     like the file's own plant.
 
     Parameters
@@ -102,7 +105,10 @@ def perturb(p: Any, changes: dict[str, float], how: str) -> Any:
     def new(old: float, v: float) -> float:
         return old * v if how == "relative" else v
 
+    factors = {k: v for k, v in changes.items() if not k.startswith("plant.")}
     for path, v in changes.items():
+        if path in factors:
+            continue
         rest = path.removeprefix("plant.")
         if rest == "input_delay":
             kw["input_delay"] = new(p.input_delay, v)
@@ -123,6 +129,18 @@ def perturb(p: Any, changes: dict[str, float], how: str) -> Any:
                 arrays[name][idx[0]] = new(arrays[name][idx[0]], v)
             else:
                 arrays[name][idx[0]][idx[1]] = new(arrays[name][idx[0]][idx[1]], v)
+    for name, v in factors.items():
+        if name == "delay":
+            kw["input_delay"] = kw.get("input_delay", p.input_delay) * v
+        elif name in ("frequency", "damping", "mode_gain"):
+            key = {"frequency": "frequency_hz", "damping": "damping", "mode_gain": "gain"}[name]
+            for m in modes:
+                if m["frequency_hz"] > 0:
+                    m[key] *= v
+        elif name.startswith("modes["):
+            i = int(_IDX.findall(name)[0])
+            key = {"frequency": "frequency_hz", "damping": "damping", "gain": "gain"}[name.split(".", 1)[1]]
+            modes[i][key] *= v
     if p.kind == "model":
         kw["parameters"] = params
     if p.kind == "modes":
@@ -147,8 +165,28 @@ def family_members(spec: Any) -> list[Any]:
     from ..pipeline.family import FamilyMember  # design-time only (start-up budget of the check path)
 
     fam = spec.family
-    return [FamilyMember(m.name, plant_of(perturb(spec.plant, m.changes, fam.perturb)), dict(m.changes))
+    return [FamilyMember(m.name, scale_gain(plant_of(perturb(spec.plant, m.changes, fam.perturb)),
+                                            m.changes.get("loop_gain", 1.0)), dict(m.changes))
             for m in fam.members]
+
+
+def scale_gain(plant: Any, gain: float) -> Any:
+    """The sampled plant with its output (and its continuous model's) multiplied by ``gain`` (``loop_gain``).
+
+    Parameters
+    ----------
+    plant : dvsc.pipeline.SampledPlant
+    gain : float
+
+    Returns
+    -------
+    dvsc.pipeline.SampledPlant
+    """
+    if gain == 1.0:
+        return plant
+    c = plant.continuous
+    cont = None if c is None else dataclasses.replace(c, C=c.C * gain, D=c.D * gain)
+    return dataclasses.replace(plant, C=plant.C * gain, D=plant.D * gain, continuous=cont)
 
 
 def _weight(v: Any) -> Any:

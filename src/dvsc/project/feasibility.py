@@ -1,7 +1,8 @@
 """The checks of ``dvsc check`` that need numerics, and nothing that designs.
 
-After the schema (:mod:`dvsc.project.schema`), :func:`feasibility` samples
-the plant, diagnoses it (zeros, PBH margins), solves the DVSC constraint
+After the schema (:mod:`dvsc.project.schema`), :func:`feasibility` builds
+the servo sections (blocks, baseline, disturbance models, sample files:
+:mod:`dvsc.project.build_servo`), samples the plant, diagnoses it (zeros, PBH margins), solves the DVSC constraint
 equations 2.42-2.47 from the three given values (and for every swept
 alpha) and checks that the target filter's process noise reaches every mode
 on the unit circle (else ``dlqe`` has no stabilizing solution). It designs
@@ -50,6 +51,8 @@ class Feasibility(Result):
     diagnostics : dvsc.pipeline.PlantDiagnostics or None
     parameters : dvsc.design.DvscParameters or None
     warnings, notes : tuple of str
+    servo : dvsc.pipeline.servo_parts.ServoSetup or None
+        The servo sections built (blocks, baseline, disturbance models, sample files).
     """
 
     plant: Any
@@ -57,6 +60,7 @@ class Feasibility(Result):
     parameters: Any
     warnings: tuple = ()
     notes: tuple = ()
+    servo: Any = dataclasses.field(default=None, metadata={"json": False})
 
 
 def _first_line(exc: BaseException) -> str:
@@ -220,6 +224,13 @@ def feasibility(spec: Any) -> tuple[Feasibility, list[str]]:
         problems += _plant_checks(spec, plant, diag)
     params, more = _constraint_checks(spec)
     problems += more
+    servo = None
+    if spec.servo or spec.target.method == "disturbances":
+        from .build_servo import servo_setup  # the servo sections only when the file has them
+
+        built = servo_setup(spec, spec.plant.ts)
+        problems += built.problems
+        servo = built.setup
     warnings = list(diag.warnings if diag is not None else ()) + _warnings(spec, params)
     notes = tuple(getattr(diag, "notes", ()) or ())
-    return Feasibility(plant, diag, params, tuple(warnings), notes), problems
+    return Feasibility(plant, diag, params, tuple(warnings), notes, servo), problems

@@ -58,6 +58,31 @@ def effort(x: float | None, unit: str | None) -> str:
     return quantity(x, unit) if unit else f"{num(x)} (input units)"
 
 
+def _servo_lines(s: Any, setup: Any) -> list[str]:
+    """The servo sections in words (check summary)."""
+    if setup is None:
+        return []
+    out = []
+    blk = [f"{b.name} ({b.kind}) at the {'plant input' if b in setup.input_blocks else 'measurement'}"
+           for b in (*setup.input_blocks, *setup.output_blocks)]
+    if blk:
+        out.append("  DVSC blocks: " + ", ".join(blk))
+    if s.baseline is not None:
+        b = s.baseline
+        how = (f"tuned by `dvsc design` to a crossover of {quantity(b.crossover_hz, 'Hz')} with "
+               f"{deg(b.phase_margin_deg)} phase margin" if getattr(b, "tuned", False) else "given")
+        nb = len(b.blocks)
+        out.append(f"  baseline: {b.kind} ({how})" + (f", {nb} block(s) after the law" if nb else ""))
+    if setup.disturbances or setup.samples:
+        items = [f"{d.name} ({d.kind}, {d.where})" for d in setup.disturbances]
+        items += [f"{x.name} (samples {x.source}, {x.rate} per period, {x.where})" for x in setup.samples]
+        out.append("  disturbances: " + ", ".join(items))
+    pitch = "" if setup.track_pitch is None else f", track pitch {num(setup.track_pitch)} {setup.unit}"
+    sim = (f"simulated cross-check {setup.simulate_steps} steps" if setup.simulate_steps else "no simulation")
+    out.append(f"  PES: 3-sigma of {setup.output} ({setup.combine}){pitch}; {sim}")
+    return out
+
+
 def _rho_text(h: Any) -> str:
     if h.method != "qltr":
         return h.method
@@ -83,6 +108,8 @@ class CheckResult(Result):
         All six DVSC quantities (eqs. 2.42-2.47).
     warnings, notes : tuple of str
         What limits the design; expected facts explained once.
+    servo : dvsc.pipeline.servo_parts.ServoSetup or None
+        The servo sections as built (blocks, baseline, disturbances, sample files).
 
     Examples
     --------
@@ -99,6 +126,7 @@ class CheckResult(Result):
     parameters: Any
     warnings: tuple = ()
     notes: tuple = ()
+    servo: Any = field(default=None, metadata={"json": False})
 
     def to_dict(self) -> dict:
         """The checked file's data: plant, diagnostics, parameters, warnings."""
@@ -111,7 +139,8 @@ class CheckResult(Result):
         kind = f"{plant.kind} {plant.model}" if plant.kind == "model" else plant.kind
         t = s.target
         target = (f"kalman (dlqe), G = {'B (noise at the plant input)' if t.G == 'input' else 'given'}"
-                  if t.method == "kalman" else f"crossover {quantity(t.crossover, 'rad/s')} requested")
+                  if t.method == "kalman" else f"crossover {quantity(t.crossover, 'rad/s')} requested"
+                  if t.method == "crossover" else "kalman (dlqe) with Q, R from the [[disturbances]] statistics")
         fam = f"{len(s.family.members)} member(s)" if s.family else "none"
         sweep = f"{len(s.sweep.alpha)} alpha x {len(s.sweep.rho)} rho" if s.sweep else "none"
         lines = [
@@ -125,6 +154,7 @@ class CheckResult(Result):
             f"feedforward {yesno(s.observer.feedforward)}",
             f"  {len(s.scenarios)} scenario(s); family: {fam}; sweep: {sweep}",
         ]
+        lines += _servo_lines(s, self.servo)
         lines += ["  " + x for x in self.diagnostics.summary().splitlines() if not x.startswith(("WARNING", "note"))]
         lines += [f"  note: {x}" for x in self.notes]
         lines += [f"  WARNING: {w}" for w in self.warnings]
@@ -153,6 +183,8 @@ class DesignRun(Result):
         The ``rho = "auto"`` search.
     robustness : dvsc.pipeline.FamilyResult or None
         The ``[family]`` evaluation.
+    servo : dvsc.project.servo_run.ServoDesign or None
+        DVSC as implemented beside the baseline: margins, peak |S|, 3-sigma PES on every plant.
 
     Examples
     --------
@@ -173,6 +205,7 @@ class DesignRun(Result):
     chosen: int = 0
     auto: Any = None
     robustness: Any = None
+    servo: Any = None
 
     @property
     def spec(self) -> DesignSpec:
@@ -196,6 +229,7 @@ class DesignRun(Result):
             "designs": [a.to_dict() for a in self.analyses], "chosen": self.chosen,
             "auto_rho": None if self.auto is None else self.auto.to_dict(),
             "robustness": None if self.robustness is None else self.robustness.to_dict(),
+            "servo": None if self.servo is None else self.servo.to_dict(),
             "warnings": list(c.warnings), "notes": list(c.notes),
             "loops": {
                 "omega": self.omega,
@@ -226,6 +260,8 @@ class DesignRun(Result):
             lines.append("  auto rho: " + self.auto.message)
         if self.robustness is not None:
             lines.append("  robustness: " + self.robustness.summary())
+        if self.servo is not None:
+            lines += ["  servo: " + x for x in self.servo.summary().splitlines()]
         return "\n".join(lines)
 
 

@@ -26,9 +26,10 @@ Checks that need the library (the constraint equations 2.42-2.47 from the
 three given DVSC values, stabilizability, the sampled plant) run after these
 in :mod:`dvsc.project.feasibility`.
 
-Wave 2 sections (``[baseline]``, ``[[blocks]]``, output-side
-``[[disturbances]]``, ``[campaign]``) become further fields of
-:class:`DesignFile`, validated and cross-checked the same way.
+The servo sections of issue 10 (``[[blocks]]``, ``[baseline]``,
+``[[disturbances]]``, ``[pes]``: :mod:`dvsc.project.schema_servo`) are
+fields of :class:`DesignFile` like the others; later sections
+(``[campaign]``, design rules) are added the same way.
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ from .schema_loop import (
 from .schema_messages import render_errors, unknown_key
 from .schema_plant import NAMED_MODELS, ModeSpec, PlantSpec
 from .schema_scenarios import ScenarioSpec, SignalSpec
+from .schema_servo import BaselineSpec, Blocks, Disturbances, PesSpec
 
 __all__ = [
     "DesignFile",
@@ -84,6 +86,8 @@ __all__ = [
     "FrequencySpec",
     "FamilySpec",
     "SweepSpec",
+    "BaselineSpec",
+    "PesSpec",
 ]
 
 
@@ -124,6 +128,14 @@ class DesignFile(Checked):
         ``[sweep]``.
     frequency : FrequencySpec
         ``[frequency]``.
+    blocks : tuple
+        ``[[blocks]]``: fixed blocks of the DVSC controller, each picked by ``kind``.
+    baseline : PidBaseline, LeadLagBaseline, TfBaseline, SsBaseline or None
+        ``[baseline]``, picked by ``kind``.
+    disturbances : tuple
+        ``[[disturbances]]``, each picked by ``kind``.
+    pes : PesSpec
+        ``[pes]``.
 
     Examples
     --------
@@ -144,6 +156,13 @@ class DesignFile(Checked):
     family: FamilyTable | None = fld(None, "plant perturbations for robustness")
     sweep: SweepTable | None = fld(None, "an alpha x rho grid")
     frequency: FrequencySpec = fld(FrequencySpec, "the frequency grid for loops", factory=True)
+    blocks: Blocks = fld((), "an array of tables [[blocks]]: fixed blocks of the DVSC controller (notch, peak, sos, "
+                         "tf, ss) at its output or its measurement")
+    baseline: BaselineSpec | None = fld(None, "the baseline controller evaluated beside the DVSC design (pid, "
+                                        "lead-lag, tf, ss)")
+    disturbances: Disturbances = fld((), "an array of tables [[disturbances]]: the drive's disturbances (rro, nrro, "
+                                     "psd, sensor, force, samples) for the PES")
+    pes: PesSpec = fld(PesSpec, "how the PES is scored (track pitch, output, simulated cross-check)", factory=True)
 
 
 @dataclass(frozen=True, repr=False)
@@ -164,6 +183,8 @@ class DesignSpec(Result):
         The expanded ``[family]``.
     sweep : SweepSpec or None
         The expanded ``[sweep]``.
+    blocks, baseline, disturbances, pes
+        The servo sections (:mod:`dvsc.project.schema_servo`).
     source : dict
         The parsed TOML.
 
@@ -186,7 +207,16 @@ class DesignSpec(Result):
     family: FamilySpec | None
     sweep: SweepSpec | None
     frequency: Any
+    blocks: tuple = ()
+    baseline: Any = None
+    disturbances: tuple = ()
+    pes: Any = None
     source: dict = field(default_factory=dict, metadata={"json": False})
+
+    @property
+    def servo(self) -> bool:
+        """Whether the file asks for the servo evaluation (a ``[baseline]``, ``[[disturbances]]`` or ``[[blocks]]``)."""
+        return bool(self.baseline is not None or self.disturbances or self.blocks)
 
     def scenario(self, name: str) -> Any:
         """The scenario called ``name`` (KeyError if none is)."""
@@ -394,5 +424,6 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
         path=path, name=meta.name or Path(path).stem, description=meta.description, plant=got["plant"],
         target=got["target"], dvsc=got["dvsc"], hyperplane=got["hyperplane"], observer=got["observer"],
         scenarios=tuple(got["scenarios"]), family=spec_parts["family"], sweep=spec_parts["sweep"],
-        frequency=got["frequency"], source=doc,
+        frequency=got["frequency"], blocks=tuple(got["blocks"]), baseline=got["baseline"],
+        disturbances=tuple(got["disturbances"]), pes=got["pes"], source=doc,
     )

@@ -15,6 +15,7 @@ from typing import Any
 
 from .schema_base import LIMITS
 from .schema_family import SweepSpec, expand_family, expand_sweep
+from .schema_checks_servo import servo_checks
 from .schema_messages import near, show
 
 __all__ = ["cross_checks", "simulation_memory_mb"]
@@ -226,4 +227,5 @@ def cross_checks(got: dict, doc: dict) -> tuple[dict, list[str]]:
         else:
             sweep = expand_sweep(t)
     problems += _work(got, family, sweep)
+    problems += servo_checks(got)
     return {"family": family, "sweep": sweep}, problems

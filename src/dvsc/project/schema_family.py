@@ -8,9 +8,14 @@ known to be within :data:`~dvsc.project.schema_base.LIMITS`: a range's
 counted before any list is built (issue 16.3), so ``num = 1000000000`` is
 refused at once instead of filling memory.
 
-Wave 2 (issue 10.5) adds named factor families (loop gain, each mode's
-frequency / damping / gain, the delay) as a ``[family.factors]`` table
-beside ``grid`` and ``members``; issue 12's ``[campaign]`` reuses the same
+Named factors (issue 10.5) in ``[family.factors]``, beside ``grid`` and
+``members``: ``loop_gain`` (the plant's whole gain), ``frequency``,
+``damping`` and ``mode_gain`` (every flexible mode of a ``modes`` plant
+together), ``delay`` (the input delay), and one mode's ``modes[i].frequency``
+/ ``.damping`` / ``.gain``; each a list of factors on the nominal value.
+Factors and grid axes make one grid (all combinations); listed members are
+added to it (``combine = "union"``) or each combined with every grid point
+(``combine = "product"``). Issue 12's ``[campaign]`` reuses the same
 expansion for its plant axis.
 """
 
@@ -19,6 +24,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+import re
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import Discriminator, Tag
@@ -37,7 +43,19 @@ __all__ = [
     "SweepSpec",
     "expand_family",
     "expand_sweep",
+    "FACTORS",
+    "factor_problem",
 ]
+
+#: Named family factors (``[family.factors]``) and what each multiplies.
+FACTORS = {
+    "loop_gain": "the plant's gain (its whole output, every kind of plant)",
+    "frequency": "every flexible mode's natural frequency (plant.kind = 'modes')",
+    "damping": "every flexible mode's damping (plant.kind = 'modes')",
+    "mode_gain": "every flexible mode's gain (plant.kind = 'modes')",
+    "delay": "the input delay (plant.input_delay)",
+}
+_MODE_FACTOR = re.compile(r"^modes\[(\d+)\]\.(frequency|damping|gain)$")
 
 
 @section
@@ -76,9 +94,14 @@ class FamilyTable(Checked):
     """``[family]``: perturbed plants on which the nominal design is evaluated."""
 
     perturb: Literal["relative", "absolute"] = fld(
-        "relative", "relative: values multiply the nominal value; absolute: values replace it")
+        "relative", "relative: grid and member values multiply the nominal value; absolute: they replace it")
     grid: dict[str, vector(LIMITS["members"])] | None = fld(
         None, 'a table of "key path" = [values], e.g. "plant.modes[1].frequency_hz" = [0.9, 1.1]; all combinations')
+    factors: dict[str, vector(LIMITS["members"])] | None = fld(
+        None, "a table of named factors = [values] (loop_gain, frequency, damping, mode_gain, delay, "
+        "modes[i].frequency/.damping/.gain), each multiplying the nominal; all combinations with the grid")
+    combine: Literal["union", "product"] = fld(
+        "union", "listed members beside the grid ('union') or each combined with every grid point ('product')")
     members: tuple[dict[str, Any], ...] | None = fld(
         None, 'an array of tables [[family.members]], each with a name and "key path" = value',
         max_length=LIMITS["members"])
@@ -87,8 +110,11 @@ class FamilyTable(Checked):
 
     @classmethod
     def _presence_problems(cls, raw: dict) -> list:
-        if "grid" not in raw and "members" not in raw:
-            return [note(("grid",), "missing; expected family.grid (a grid of perturbations) or family.members (a list)")]
+        if "grid" not in raw and "members" not in raw and "factors" not in raw:
+            return [note(("grid",), "missing; expected family.grid (a grid of perturbations), family.factors (named "
+                         "factors) or family.members (a list)")]
+        if raw.get("combine") == "product" and ("members" not in raw or ("grid" not in raw and "factors" not in raw)):
+            return [note(("combine",), "= 'product' combines family.members with the grid / factors: give both")]
         return []
 
 
@@ -206,12 +232,15 @@ def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) 
         message starting with ``=`` (a value and what was expected) or not (a note).
     """
     problems: list[tuple[str, str]] = []
-    n_grid = math.prod(len(v) for v in t.grid.values()) if t.grid else 0
+    n_grid = math.prod(len(v) for v in [*(t.grid or {}).values(), *(t.factors or {}).values()]) \
+        if (t.grid or t.factors) else 0
     n_list = len(t.members) if t.members else 0
-    if n_grid + n_list > LIMITS["members"]:
-        what = f"{n_grid} grid combinations" + (f" + {n_list} listed members" if n_list else "")
-        return None, [("family.grid" if t.grid else "family.members",
-                       f"makes {what} = {n_grid + n_list} members; at most {LIMITS['members']} "
+    total = n_grid * n_list if (t.combine == "product" and n_grid and n_list) else n_grid + n_list
+    if total > LIMITS["members"]:
+        what = f"{n_grid} grid combinations" + (f" {'x' if t.combine == 'product' else '+'} {n_list} listed members"
+                                                if n_list else "")
+        return None, [("family.grid" if t.grid else "family.factors" if t.factors else "family.members",
+                       f"makes {what} = {total} members; at most {LIMITS['members']} "
                        "(use fewer values or list the members you need)")]
     if t.scenarios is not None and scenario_names is not None:
         for x in t.scenarios:
@@ -239,15 +268,28 @@ def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) 
             return None
         return float(v)
 
-    members: list[FamilyMember] = []
     axes = []
     for path, vals in (t.grid or {}).items():
         if known(f'family.grid."{path}"', path):
             axes.append((path, [value(f'family.grid."{path}"[{i}]', path, v) for i, v in enumerate(vals)]))
+    for name, vals in (t.factors or {}).items():
+        key = f"family.factors.{name}" if re.match(r"^[A-Za-z_]\w*$", name) else f'family.factors."{name}"'
+        why = factor_problem(plant, name, None)
+        if why:
+            problems.append((key, why))
+            continue
+        vs = []
+        for i, v in enumerate(vals):
+            why = factor_problem(plant, name, float(v))
+            if why:
+                problems.append((f"{key}[{i}]", f"= {float(v)!r}: expected {why}"))
+            vs.append(float(v))
+        axes.append((name, vs))
+    grid: list[dict] = []
     if not problems and axes:
         for combo in itertools.product(*[v for _, v in axes]):
-            ch = {path: val for (path, _), val in zip(axes, combo)}
-            members.append(FamilyMember(", ".join(f"{k.removeprefix('plant.')}={v:g}" for k, v in ch.items()), ch))
+            grid.append({path: val for (path, _), val in zip(axes, combo)})
+    listed: list[tuple[str, dict]] = []
     for i, m in enumerate(t.members or ()):
         name = m.get("name", f"member {i}")
         if not isinstance(name, str) or not name.strip():
@@ -260,10 +302,77 @@ def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) 
                     ch[path] = got
         if len(m) == (1 if "name" in m else 0):
             problems.append((f"family.members[{i}]", 'changes nothing; give at least one "key path" = value'))
-        members.append(FamilyMember(str(name), ch))
+        listed.append((str(name), ch))
     if problems:
         return None, problems
+    members = []
+    if t.combine == "product" and grid and listed:
+        for nm, ch in listed:
+            for g in grid:
+                clash = sorted(set(ch) & set(g))
+                if clash:
+                    return None, [("family.combine", f"= 'product': member {nm!r} and the grid both change "
+                                   f"{', '.join(clash)}; change each value in one of them only")]
+                members.append(FamilyMember(f"{nm}, {_grid_name(g)}", {**ch, **g}))
+    else:
+        members = [FamilyMember(_grid_name(g), g) for g in grid] + [FamilyMember(nm, ch) for nm, ch in listed]
+    names = [m.name for m in members]
+    dup = sorted({x for x in names if names.count(x) > 1})
+    if dup:
+        return None, [("family.members", f"member names must be unique; repeated: {', '.join(dup)}")]
     return FamilySpec(t.perturb, tuple(members), t.scenarios), []
+
+
+def _grid_name(ch: dict) -> str:
+    return ", ".join(f"{k.removeprefix('plant.')}={v:g}" for k, v in ch.items())
+
+
+def factor_problem(plant: Any, name: str, value: float | None) -> str | None:
+    """Why the named factor ``name`` (at ``value``, or at all when None) makes no valid member (None if it does).
+
+    Parameters
+    ----------
+    plant : PlantSpec
+        The nominal plant.
+    name : str
+        A key of :data:`FACTORS` or ``modes[i].frequency`` / ``.damping`` / ``.gain``.
+    value : float or None
+        The factor; None checks the name only.
+
+    Returns
+    -------
+    str or None
+        A note (name) or the "expected ..." text (value).
+
+    Examples
+    --------
+    >>> from dvsc.project.schema_plant import TfPlant
+    >>> p = TfPlant(kind="tf", num=(1.0,), den=(1.0, 0.0, 0.0), ts=1e-3)
+    >>> factor_problem(p, "frequency", None)
+    "is a factor on the flexible modes of plant.kind = 'modes' (this plant is 'tf')"
+    """
+    m = _MODE_FACTOR.match(name)
+    if name not in FACTORS and m is None:
+        return (f"unknown factor{near(name, list(FACTORS), 0.6)}; factors are: {', '.join(FACTORS)}, "
+                "modes[i].frequency / .damping / .gain")
+    modal = name in ("frequency", "damping", "mode_gain") or m is not None
+    if modal and plant.kind != "modes":
+        return f"is a factor on the flexible modes of plant.kind = 'modes' (this plant is {plant.kind!r})"
+    if m is not None and int(m.group(1)) >= len(plant.modes):
+        return f"names mode {m.group(1)}; the plant has modes 0 to {len(plant.modes) - 1}"
+    if name in ("frequency", "damping", "mode_gain") and not any(x.frequency_hz > 0 for x in plant.modes):
+        return "needs a flexible mode (frequency_hz > 0); the plant has only rigid-body modes"
+    if name == "delay" and plant.input_delay == 0:
+        return "needs plant.input_delay > 0 (a factor on a zero delay changes nothing)"
+    if value is None:
+        return None
+    if not math.isfinite(value) or value <= 0:
+        return "a factor > 0 on the nominal value"
+    if name == "delay" and not plant.input_delay * value < 1:
+        return f"an input delay fraction below 1 (this gives {plant.input_delay * value:g})"
+    if m is not None and m.group(2) == "frequency" and plant.modes[int(m.group(1))].frequency_hz == 0:
+        return "a factor on a flexible mode (this mode is a rigid body, frequency 0)"
+    return None
 
 
 def expand_sweep(t: SweepTable) -> SweepSpec:

@@ -30,6 +30,7 @@ __all__ = [
     "DVSC_KEYS",
     "KalmanTarget",
     "CrossoverTarget",
+    "DisturbanceTarget",
     "TargetSpec",
     "DvscSpec",
     "AutoRhoSpec",
@@ -120,10 +121,29 @@ class CrossoverTarget(Checked):
     R = 1.0
 
 
+@section
+class DisturbanceTarget(Checked):
+    """Target filter ``dlqe(A, B, C, Q, R)`` with the weights of the file's ``[[disturbances]]`` (issue 10.1).
+
+    :func:`dvsc.design.implemented.kalman_weights`: ``Q`` is the summed variance of the random input
+    (force) disturbances, ``R`` that of the output and sensor ones (white noise of the same variance at
+    the controller rate); RRO harmonics and sample files are left out.
+    """
+
+    method: Literal["disturbances"] = fld(..., "'disturbances': Kalman weights from the [[disturbances]] statistics")
+    q_scale: Num = fld(1.0, "a factor on the process-noise weight Q from the disturbances, > 0 (> 1: a faster "
+                       "filter)", gt=0)
+
+    G = "input"
+    crossover = None
+
+
 TargetSpec = Annotated[
-    Union[Annotated[KalmanTarget, Tag("kalman")], Annotated[CrossoverTarget, Tag("crossover")]],
+    Union[Annotated[KalmanTarget, Tag("kalman")], Annotated[CrossoverTarget, Tag("crossover")],
+          Annotated[DisturbanceTarget, Tag("disturbances")]],
     tag_of("method"),
-    Choice("method", "'kalman': dlqe weights G, Q, R as listing C.2; 'crossover': a requested crossover in rad/s"),
+    Choice("method", "'kalman': dlqe weights G, Q, R as listing C.2; 'crossover': a requested crossover in rad/s; "
+           "'disturbances': weights from the [[disturbances]]"),
 ]
 
 

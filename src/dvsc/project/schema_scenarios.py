@@ -2,7 +2,9 @@
 
 Scenario kinds: ``step`` (set-point jump in the output-error loop of Figures
 5.5-5.6), ``seek`` (shaped trajectory, listings A.1/C.2), ``initial``
-(regulation from an initial condition). Disturbances act at the plant input
+(regulation from an initial condition), ``track-following`` (regulation under
+the file's ``[[disturbances]]``, scored by its PES, for DVSC and the
+baseline). Disturbances act at the plant input
 (``bias``, ``sinusoids``, ``noise``); ``sensor_noise`` adds white noise to
 the measured output.
 
@@ -31,6 +33,7 @@ __all__ = [
     "StepScenario",
     "SeekScenario",
     "InitialScenario",
+    "TrackFollowingScenario",
     "ScenarioSpec",
     "DEFAULT_WN",
 ]
@@ -168,9 +171,22 @@ class InitialScenario(_ScenarioBase):
         return []
 
 
+@section
+class TrackFollowingScenario(_ScenarioBase):
+    """Track following (``r = 0``) under the file's ``[[disturbances]]``: simulated PES of DVSC and the baseline."""
+
+    kind: Literal["track-following"] = fld(..., "'track-following': regulation under the [[disturbances]] (PES)")
+
+    @classmethod
+    def _presence_problems(cls, raw: dict) -> list:
+        return [note((k,), "is not used by a 'track-following' scenario: its disturbances are the file's "
+                     "[[disturbances]]") for k in ("disturbances", "sensor_noise") if k in raw]
+
+
 ScenarioSpec = Annotated[
     Union[Annotated[StepScenario, Tag("step")], Annotated[SeekScenario, Tag("seek")],
-          Annotated[InitialScenario, Tag("initial")]],
+          Annotated[InitialScenario, Tag("initial")], Annotated[TrackFollowingScenario, Tag("track-following")]],
     tag_of("kind"),
-    Choice("kind", "step: set-point jump; seek: shaped trajectory; initial: regulation from an initial condition"),
+    Choice("kind", "step: set-point jump; seek: shaped trajectory; initial: regulation from an initial condition; "
+           "track-following: the PES under the [[disturbances]]"),
 ]

@@ -25,7 +25,7 @@ import numpy as np
 from .program import NL_NONE, NL_SGN, Folded, Program
 
 __all__ = ["BLOCK", "FASTMATH", "SUMMARY_ROWS", "single_pattern", "single_source", "single_values", "batch_pattern",
-           "batch_source", "batch_values", "plant_masks", "values"]
+           "batch_source", "batch_rows", "batch_values", "plant_masks", "values"]
 
 BLOCK = 64  # trajectories per block (the SIMD loop runs over them)
 FASTMATH = {"contract"}  # allow fused multiply-add (results then differ from numpy by ~1 ulp per operation)
@@ -63,14 +63,30 @@ def _chain(terms: list[str]) -> str:
     return " + ".join(terms) if terms else "0.0"
 
 
+def _codes(a: np.ndarray) -> np.ndarray:
+    """0: exactly zero (term left out), 1 / -1: exactly +-1 (no multiply), 2: a run-time constant."""
+    a = np.asarray(a, float)
+    return np.where(a == 0, 0, np.where(a == 1, 1, np.where(a == -1, -1, 2)))
+
+
 def _mask(a: np.ndarray) -> tuple:
-    return tuple(map(tuple, (np.asarray(a) != 0).reshape(np.shape(a)[0] if np.ndim(a) == 2 else 1, -1)))
+    c = _codes(a)
+    return tuple(map(tuple, c.reshape(c.shape[0] if c.ndim == 2 else 1, -1).tolist()))
 
 
 def values(*arrays: np.ndarray, tail: float = 0.0) -> np.ndarray:
-    """The constant vector: the nonzero entries of the arrays, row-major, in the order given, then ``tail``."""
+    """The constant vector: the entries of code 2 (:func:`_codes`), row-major, in the order given, then ``tail``."""
     parts = [np.asarray(a, float).ravel() for a in arrays]
-    return np.ascontiguousarray(np.concatenate([p[p != 0] for p in parts] + [np.array([float(tail)])]))
+    return np.ascontiguousarray(np.concatenate([p[_codes(p) == 2] for p in parts] + [np.array([float(tail)])]))
+
+
+def _mul(a: str, x: str | None) -> str:
+    """The term ``a * x`` for a coefficient name or the exact ``"+"`` / ``"-"`` of :class:`_Consts`."""
+    if a == "+":
+        return "1.0" if x is None else x
+    if a == "-":
+        return "-1.0" if x is None else f"(-{x})"
+    return a if x is None else f"{a} * {x}"
 
 
 class _Consts:
@@ -82,15 +98,15 @@ class _Consts:
     def take(self, tag: str, mask: tuple) -> list[list[str | None]]:
         out = []
         for r, row in enumerate(mask):
-            names = []
-            for j, nz in enumerate(row):
-                if nz:
+            names: list[str | None] = []
+            for j, code in enumerate(row):
+                if code == 2:
                     nm = f"{tag}_{r}_{j}"
                     self.o(self.ind, f"{nm} = cst[{self.i}]")
                     self.i += 1
                     names.append(nm)
                 else:
-                    names.append(None)
+                    names.append({0: None, 1: "+", -1: "-"}[code])
             out.append(names)
         return out
 
@@ -136,35 +152,38 @@ def _header(o: _Src, noise: bool, signature: str):
 # ---------------------------------------------------------------------------------------- single
 def single_pattern(F: Folded, draws: tuple) -> tuple:
     """Hashable description of the single kernel's source."""
-    return ("single", F.n, F.nc, F.nis, F.nw, F.nl, _mask(F.Q[None, :]), _mask(F.M), _mask(F.msw[None, :]),
-            _mask(F.E) if F.E.size else (), _mask(F.esw[None, :]) if F.esw.size else (), tuple(draws))
+    return ("single", F.n, F.nc, F.nis, F.nw, F.nl, _mask(F.P) if F.npre else (), _mask(F.Q[None, :]), _mask(F.M),
+            _mask(F.msw[None, :]), _mask(F.E) if F.E.size else (), _mask(F.esw[None, :]) if F.esw.size else (),
+            tuple(draws), tuple(F.guarded))
 
 
 def single_values(F: Folded) -> np.ndarray:
-    return values(F.Q, F.M, F.msw, F.E, F.esw)
+    """Constants of the single kernel, in :func:`single_source` order."""
+    return values(F.P, F.Q, F.M, F.msw, F.E, F.esw)
 
 
 def single_source(pat: tuple) -> str:
     """Kernel ``kernel(cst, IN, KEY, Z0, OUT, RECROW, OZ, ZF, N, flush) -> status`` (see the module docstring)."""
-    _, n, nc, nis, nw, nl, mQ, mM, mS, mE, mES, draws = pat
+    _, n, nc, nis, nw, nl, mP, mQ, mM, mS, mE, mES, draws, guarded = pat
     nz = n + nc
     o = _Src()
     _header(o, bool(draws), "cst, IN, KEY, Z0, OUT, RECROW, OZ, ZF, N, flush")
     C = _Consts(o, 1)
+    Pk = C.take("cp", mP) if mP else []
     Q, M, MS = C.take("cq", mQ)[0], C.take("cm", mM), C.take("cs", mS)[0]
     E = C.take("ce", mE) if mE else []
     ES = C.take("cz", mES)[0] if mES else []
     nser = len(E)
-    base = [f"z{i}" for i in range(nz)] + [f"in{j}" for j in range(nis)] + [f"w{j}" for j in range(nw)] + [None]
+    base = ([f"z{i}" for i in range(nz)] + [f"in{j}" for j in range(nis)] + [f"w{j}" for j in range(nw)] + [None]
+            + [f"p{j}" for j in range(len(Pk))])
 
     def terms(row):
-        return [(a if b is None else f"{a} * {b}") for a, b in zip(row, base) if a is not None]
+        return [_mul(a, b) for a, b in zip(row, base) if a is not None]
 
     for r in range(nser):
         o(1, f"ro{r} = max(RECROW[{r}], 0)")
         o(1, f"rr{r} = RECROW[{r}] >= 0")
-    o(1, "NS = OUT.shape[1] - 1")
-    o(1, "SM = -1 if OZ.shape[0] > 1 else 0")
+    o(1, "RS = OZ.shape[0] > 1")
     for i in range(nz):
         o(1, f"z{i} = Z0[{i}]")
     nterm = max([d[0] for d in draws], default=-1) + 1
@@ -197,23 +216,27 @@ def single_source(pat: tuple) -> str:
         ind = 2
     for j in range(nis):
         o(ind, f"in{j} = IN[k, {j}]")
+    for j, row in enumerate(Pk):
+        o(ind, f"p{j} = {_tree(terms(row))}")
     if nl != NL_NONE:
         o(ind, f"q = {_tree(terms(Q))}")
         _switch(o, ind, "sw", "q", nl)
     for i in range(nz):
-        sw = f" + {MS[i]} * sw" if MS[i] is not None and nl != NL_NONE else ""
+        sw = f" + {_mul(MS[i], 'sw')}" if MS[i] is not None and nl != NL_NONE else ""
         o(ind, f"n{i} = {_tree(terms(M[i]))}{sw}")
     # the flush as a (predicted, almost never taken) branch: no select on the dependency chain
-    o(ind, "if " + " or ".join(f"abs(n{i}) < flush" for i in range(nz)) + ":")
-    for i in range(nz):
+    o(ind, "if " + " or ".join(f"abs(n{i}) < flush" for i in guarded) + ":")
+    for i in guarded:
         o(ind + 1, f"n{i} = 0.0 if abs(n{i}) < flush else n{i}")
-    for r in range(nser):  # recorded series (off the chain)
-        sw = f" + {ES[r]} * sw" if ES[r] is not None and nl != NL_NONE else ""
-        o(ind, f"OUT[ro{r}, k if rr{r} else NS] = {_chain(terms(E[r]))}{sw}")
-    o(ind, "acc = " + " + ".join(f"abs(n{i})" for i in range(nz)))
-    o(ind, "kk = (k + 1) & SM")
+    for r in range(nser):  # recorded series (off the chain; a predictable branch per series)
+        sw = f" + {_mul(ES[r], 'sw')}" if ES[r] is not None and nl != NL_NONE else ""
+        o(ind, f"if rr{r}:")
+        o(ind + 1, f"OUT[ro{r}, k] = {_chain(terms(E[r]))}{sw}")
+    o(ind, "acc = " + " + ".join(f"abs(n{i})" for i in guarded))
+    o(ind, "if RS:")
     for i in range(nz):
-        o(ind, f"OZ[kk, {i}] = n{i}")
+        o(ind + 1, f"OZ[k + 1, {i}] = n{i}")
+    for i in range(nz):
         o(ind, f"z{i} = n{i}")
     o(ind, "if not (acc < INF):")
     o(ind + 1, "status = k + 1")
@@ -233,14 +256,16 @@ def batch_pattern(p: Program, per_plant: bool, plant_masks: tuple) -> tuple:
     rec = tuple(sorted(p.record.values()))
     summ = tuple(p.summary.get(k, -1) for k in ("e", "u", "sh", "pes"))
     return ("batch", p.n, p.nc, p.nis, p.nil, p.nlc, p.nw, p.npx, p.nsc, p.iq, p.isw, p.nl, p.pin,
-            _mask(p.R), _mask(p.Ac) if p.nc else (), per_plant, plant_masks, rec, summ, p.draws)
+            _mask(p.R), _mask(p.Ac) if p.nc else (), per_plant, plant_masks, rec, summ, p.draws, p.guarded)
 
 
 def plant_masks(PC: np.ndarray, Ap: np.ndarray, PB: np.ndarray) -> tuple:
     """Zero patterns of the plant matrices (stacked over trajectories: union)."""
     def m(a):
         a = np.asarray(a)
-        return _mask(np.any(a != 0, axis=0) if a.ndim == 3 else a)
+        if a.ndim == 3:  # per-trajectory values: every entry that is nonzero somewhere is a run-time value
+            return tuple(map(tuple, (2 * np.any(a != 0, axis=0).astype(int)).tolist()))
+        return _mask(a)
 
     return m(PC), m(Ap), m(PB)
 
@@ -252,29 +277,70 @@ def batch_values(p: Program, per_plant: bool, phi: float) -> np.ndarray:
     return values(p.R, p.Ac, p.PC, p.Ap, p.PB, tail=phi)
 
 
-def batch_source(pat: tuple) -> str:
-    """Kernel ``kernel(b0, b1, cst, PM, INS, INL, LC, KEY, Z, OUT, RECROW, OZ, STATUS, N, k0, flush)``.
+def batch_rows(pat: tuple) -> int:
+    """Rows of a block of the batched kernel's state array: states, summary, normals, recorded series."""
+    _, n, nc, _, _, _, nw, _, _, _, _, _, _, _, _, _, _, rec, _, _, _ = pat
+    return n + nc + SUMMARY_ROWS + nw + len(rec)
 
-    Per block ``b``: ``Z[b]`` rows ``[x (n), c (nc), summary (9), normals scratch (nw)]`` by lane;
-    ``PM[b]`` the per-trajectory plant entries (``per_plant``); ``OUT[b]`` (rows, N + 1, lanes).
+
+def batch_source(pat: tuple) -> str:
+    """Kernels ``kernel`` (series recorded) and ``kernel0`` (none), both
+    ``(b0, b1, cst, PM, INS, INL, LC, KEY, Z, OUT, RECROW, OZ, STATUS, N, k0, flush)``.
+
+    Two functions rather than a run-time branch around two lane loops in one: with both in one function
+    the register allocator serves both and the loop without stores ran 25 % slower (measured). numba
+    compiles each on its first call, so only the one used costs compile time.
+
+    Per block ``b``: ``Z[b]`` is flat, row ``r`` of lane ``t`` at ``r * 64 + t``; rows ``[x (n), c (nc),
+    summary (9), normals (nw), recorded series]``. Every access in the lane loop is then a constant offset
+    from one base pointer, so LLVM proves them independent and vectorises the loop however many rows
+    there are (with a 2-D array and its run-time row stride it needs one alias check per row pair and
+    gives up past its limit). Recorded series and states are copied out after the lane loop.
+    ``PM[b]``: the per-trajectory plant entries (``per_plant``); ``OUT[b]``: (series, N + 1, lanes).
     """
-    (_, n, nc, nis, nil, nlc, nw, npx, nsc, iq, isw, nl, pin, mR, mAc, per_plant, pm, rec, summ, draws) = pat
+    (_, n, nc, nis, nil, nlc, nw, npx, nsc, iq, isw, nl, pin, mR, mAc, per_plant, pm, rec, summ, draws, guarded) = pat
     mPC, mAp, mPB = pm
     BL = BLOCK
-    o_is, o_il = nc, nc + nis
-    o_lc, o_w = o_il + nil, o_il + nil + nlc
-    o_one = o_w + nw
-    o_sc = o_one + 1
     osum, wrow = n + nc, n + nc + SUMMARY_ROWS
+    rrow = wrow + nw  # first recorded-series row
+
+    def Z(row: int) -> str:
+        return f"Zb[{row * BL} + t]"
+
     o = _Src()
-    _header(o, bool(draws), "b0, b1, cst, PM, INS, INL, LC, KEY, Z, OUT, RECROW, OZ, STATUS, N, k0, flush")
+    for with_rec in (True, False):
+        _batch_kernel(o, pat, with_rec)
+    return o.text()
+
+
+def _batch_kernel(o: _Src, pat: tuple, with_rec: bool) -> None:
+    """One of the two batched kernels of :func:`batch_source`."""
+    (_, n, nc, nis, nil, nlc, nw, npx, nsc, iq, isw, nl, pin, mR, mAc, per_plant, pm, rec, summ, draws, guarded) = pat
+    mPC, mAp, mPB = pm
+    BL = BLOCK
+    osum, wrow = n + nc, n + nc + SUMMARY_ROWS
+
+    def Z(row: int) -> str:
+        return f"Zb[{row * BL} + t]"
+
+    signature = "b0, b1, cst, PM, INS, INL, LC, KEY, Z, OUT, RECROW, OZ, STATUS, N, k0, flush"
+    if with_rec:
+        _header(o, bool(draws), signature)
+    else:
+        o(0, "")
+        o(0, f"@njit(cache=True, nogil=True, error_model='numpy', fastmath={FASTMATH!r})")
+        o(0, f"def kernel0({signature}):")
+        o(1, "INF = np.inf")
+        if draws:
+            for ln in _RNG_CONST:
+                o(1, ln)
     C = _Consts(o, 1)
     R = C.take("cr", mR)
     Ac = C.take("ca", mAc) if nc else []
     if per_plant:  # per-trajectory plant entries: PMb[row, t], rows in this order
         idx = [0]
 
-        def lane(mask, tag):
+        def lane(mask):
             out = []
             for row in mask:
                 names = []
@@ -287,21 +353,13 @@ def batch_source(pat: tuple) -> str:
                 out.append(names)
             return out
 
-        PC, Ap, PB = lane(mPC, "pc"), lane(mAp, "ap"), lane(mPB, "pb")
+        PC, Ap, PB = lane(mPC), lane(mAp), lane(mPB)
     else:
         PC, Ap, PB = C.take("cp", mPC), C.take("cx", mAp), C.take("cb", mPB)
-    for r, i in enumerate(rec):
-        o(1, f"ro{i} = max(RECROW[{r}], 0)")
-        o(1, f"rr{i} = RECROW[{r}] >= 0")
     o(1, f"PHI = cst[{C.i}]")
-    o(1, "NS = OUT.shape[2] - 1")
-    o(1, "SM = -1 if OZ.shape[1] > 1 else 0")
-    cols = ([f"c{j}" for j in range(nc)] + [f"is{j}" for j in range(nis)] + [f"il{j}" for j in range(nil)]
-            + [f"lc{j}" for j in range(nlc)] + [f"w{j}" for j in range(nw)] + [None] + [f"s{j}" for j in range(nsc)])
-
-    def dot(row):
-        return _chain([(a if b is None else f"{a} * {b}") for a, b in zip(row, cols) if a is not None])
-
+    for r, i in enumerate(rec):
+        o(1, f"ro{i} = RECROW[{r}]")
+    o(1, "RS = OZ.shape[1] > 1")
     o(1, "for b in range(b0, b1):")
     o(2, "Zb = Z[b]")
     o(2, "OUTb = OUT[b if OUT.shape[0] > 1 else 0]")
@@ -315,37 +373,54 @@ def batch_source(pat: tuple) -> str:
     if nlc:
         o(2, "LCb = LC[b]")
     o(2, "for k in range(N):")
-    o(3, "mon = 1.0 if k >= k0 else 0.0")
-    for i in rec:
-        o(3, f"kk{i} = k if rr{i} else NS")
-    o(3, "kz = (k + 1) & SM")
+    # the summaries count steps k >= k0: accumulated from the start and reset at k0 (bit for bit the sums
+    # over k >= k0; cheaper than masking every term); the previous |S| carries over for the reaching test
+    o(3, "if k == k0:")
+    o(4, f"for i in ({', '.join(str(osum + j) for j in (0, 1, 2, 3, 4, 5, 7, 8))}):")
+    o(5, f"for t in range({BL}):")
+    o(6, f"Zb[i * {BL} + t] = 0.0")
     for j in range(nis):
         o(3, f"is{j} = INS[k, {j}]")
     for j, (q, mul, off) in enumerate(draws):
         o(3, f"c1 = np.uint64(k * {mul} + {off + 1})")
         o(3, "msk = U0")
         o(3, f"for t in range({BL}):")
-        _zig_fast(o, 4, f"KEYb[{2 * q}, t]", f"KEYb[{2 * q + 1}, t]", "c1", f"Zb[{wrow + j}, t]")
+        _zig_fast(o, 4, f"KEYb[{2 * q}, t]", f"KEYb[{2 * q + 1}, t]", "c1", Z(wrow + j))
         o(4, "msk |= (U1 << np.uint64(t)) if zbad else U0")
         o(3, "while msk != U0:  # the ~1.5 % of lanes the fast path rejected")
         o(4, "t = trailing_zeros(msk)")
         o(4, "msk &= msk - U1")
-        o(4, f"Zb[{wrow + j}, t] = zig_normal(KEYb[{2 * q}, t], KEYb[{2 * q + 1}, t], c1 - U1)")
+        o(4, f"{Z(wrow + j)} = zig_normal(KEYb[{2 * q}, t], KEYb[{2 * q + 1}, t], c1 - U1)")
     o(3, "nbad = 0")
-    o(3, f"for t in range({BL}):")
-    ind = 4
+    _lane_loop(o, 3, pat, R, Ac, PC, Ap, PB, Z, with_rec)
+    _batch_tail(o, pat, Z, with_rec)
+
+
+def _lane_loop(o: _Src, base: int, pat: tuple, R, Ac, PC, Ap, PB, Z, with_rec: bool) -> None:
+    """One closed-loop step of the 64 lanes of a block (the vectorised loop)."""
+    (_, n, nc, nis, nil, nlc, nw, npx, nsc, iq, isw, nl, pin, mR, mAc, per_plant, pm, rec, summ, draws, guarded) = pat
+    osum, wrow = n + nc, n + nc + SUMMARY_ROWS
+    rrow = wrow + nw
+    cols = ([f"c{j}" for j in range(nc)] + [f"is{j}" for j in range(nis)] + [f"il{j}" for j in range(nil)]
+            + [f"lc{j}" for j in range(nlc)] + [f"w{j}" for j in range(nw)] + [None] + [f"s{j}" for j in range(nsc)])
+
+    def dot(row):
+        return _chain([_mul(a, b) for a, b in zip(row, cols) if a is not None])
+
+    o(base, f"for t in range({BLOCK}):")
+    ind = base + 1
     for i in range(n):
-        o(ind, f"x{i} = Zb[{i}, t]")
+        o(ind, f"x{i} = {Z(i)}")
     for i in range(nc):
-        o(ind, f"c{i} = Zb[{n + i}, t]")
+        o(ind, f"c{i} = {Z(n + i)}")
     for j in range(nil):
         o(ind, f"il{j} = INLb[k, {j}, t]")
     for j in range(nlc):
         o(ind, f"lc{j} = LCb[{j}, t]")
     for j in range(nw):
-        o(ind, f"w{j} = Zb[{wrow + j}, t]")
+        o(ind, f"w{j} = {Z(wrow + j)}")
     for i in range(npx):
-        o(ind, f"s{i} = {_chain([f'{a} * x{j}' for j, a in enumerate(PC[i]) if a is not None])}")
+        o(ind, f"s{i} = {_chain([_mul(a, f'x{j}') for j, a in enumerate(PC[i]) if a is not None])}")
     for i in range(npx, nsc):
         if i == isw:
             _switch(o, ind, f"s{i}", f"s{iq}", nl)
@@ -353,42 +428,60 @@ def batch_source(pat: tuple) -> str:
             o(ind, f"s{i} = {dot(R[i])}")
     for r in range(nc):
         o(ind, f"n{r} = {dot(Ac[r])}")
-        o(ind, f"Zb[{n + r}, t] = 0.0 if abs(n{r}) < flush else n{r}")
     for i in range(n):
-        t_ = [f"{a} * x{j}" for j, a in enumerate(Ap[i]) if a is not None]
-        t_ += [f"{PB[k][i]} * s{pin[k]}" for k in range(len(pin)) if PB[k][i] is not None]
+        t_ = [_mul(a, f"x{j}") for j, a in enumerate(Ap[i]) if a is not None]
+        t_ += [_mul(PB[k][i], f"s{pin[k]}") for k in range(len(pin)) if PB[k][i] is not None]
         o(ind, f"m{i} = {_chain(t_)}")
-        o(ind, f"Zb[{i}, t] = 0.0 if abs(m{i}) < flush else m{i}")
+    g = set(guarded)
+    for i in range(n):
+        o(ind, f"{Z(i)} = 0.0 if abs(m{i}) < flush else m{i}" if i in g else f"{Z(i)} = m{i}")
+    for r in range(nc):
+        o(ind, f"{Z(n + r)} = 0.0 if abs(n{r}) < flush else n{r}" if n + r in g else f"{Z(n + r)} = n{r}")
     ie, iu, ish, ipes = summ
     q = osum
     o(ind, f"e = s{ie}")
-    o(ind, f"Zb[{q}, t] += mon * (e * e)")
-    o(ind, "ae = mon * abs(e)")
-    o(ind, f"Zb[{q + 1}, t] = max(Zb[{q + 1}, t], ae)")
-    o(ind, f"Zb[{q + 2}, t] += mon * (s{iu} * s{iu})")
-    o(ind, f"au = mon * abs(s{iu})")
-    o(ind, f"Zb[{q + 3}, t] = max(Zb[{q + 3}, t], au)")
+    o(ind, f"{Z(q)} += e * e")
+    o(ind, "ae = abs(e)")
+    o(ind, f"zm1 = {Z(q + 1)}")
+    o(ind, f"{Z(q + 1)} = ae if ae > zm1 else zm1")
+    o(ind, f"{Z(q + 2)} += s{iu} * s{iu}")
+    o(ind, f"au = abs(s{iu})")
+    o(ind, f"zm3 = {Z(q + 3)}")
+    o(ind, f"{Z(q + 3)} = au if au > zm3 else zm3")
     if ish >= 0:
         o(ind, f"ash = abs(s{ish})")
-        o(ind, f"Zb[{q + 4}, t] += mon * (1.0 if ash > PHI else 0.0)")
-        o(ind, f"pv = Zb[{q + 6}, t]")
-        o(ind, f"Zb[{q + 5}, t] += mon * (1.0 if (pv >= 0.0 and not (ash < pv)) else 0.0)")
-        o(ind, f"Zb[{q + 6}, t] = ash if ash > PHI else -1.0")
-    o(ind, f"Zb[{q + 7}, t] += mon * s{ipes}")
-    o(ind, f"Zb[{q + 8}, t] += mon * (s{ipes} * s{ipes})")
-    for i in rec:
-        o(ind, f"OUTb[ro{i}, kk{i}, t] = s{i}")
-    for i in range(n):
-        o(ind, f"OZb[kz, {i}, t] = Zb[{i}, t]")
-    for i in range(nc):
-        o(ind, f"OZb[kz, {n + i}, t] = Zb[{n + i}, t]")
-    o(ind, "acc = " + " + ".join([f"abs(m{i})" for i in range(n)] + [f"abs(n{i})" for i in range(nc)]))
+        o(ind, f"{Z(q + 4)} += 1.0 if ash > PHI else 0.0")
+        o(ind, f"pv = {Z(q + 6)}")
+        o(ind, f"{Z(q + 5)} += 1.0 if (pv >= 0.0 and not (ash < pv)) else 0.0")
+        o(ind, f"{Z(q + 6)} = ash if ash > PHI else -1.0")
+    o(ind, f"{Z(q + 7)} += s{ipes}")
+    o(ind, f"{Z(q + 8)} += s{ipes} * s{ipes}")
+    if with_rec:
+        for r, i in enumerate(rec):
+            o(ind, f"{Z(rrow + r)} = s{i}")
+    o(ind, "acc = " + " + ".join([f"abs(m{i})" for i in range(n)] + [f"abs(n{i - n})" for i in guarded if i >= n]))
     o(ind, "nbad += 0 if acc < INF else 1")
+
+
+def _batch_tail(o: _Src, pat: tuple, Z, with_rec: bool) -> None:
+    """After the lane loop: recorded series and states copied out, non-finite lanes flagged."""
+    (_, n, nc, _, _, _, nw, _, _, _, _, _, _, _, _, _, _, rec, _, _, guarded) = pat
+    BL = BLOCK
+    rrow = n + nc + SUMMARY_ROWS + nw
+    for r, i in enumerate(rec if with_rec else ()):  # recorded series out of their scratch rows
+        o(3, f"if ro{i} >= 0:")
+        o(4, f"OUTk = OUTb[ro{i}, k]")
+        o(4, f"for t in range({BL}):")
+        o(5, f"OUTk[t] = {Z(rrow + r)}")
+    o(3, "if RS:")
+    o(4, "OZk = OZb[k + 1]")
+    o(4, f"for i in range({n + nc}):")
+    o(5, f"for t in range({BL}):")
+    o(6, f"OZk[i, t] = Zb[i * {BL} + t]")
     o(3, "if nbad > 0:")
     o(4, f"for t in range({BL}):")
-    o(5, "a = " + " + ".join(f"abs(Zb[{i}, t])" for i in range(n + nc)))
+    o(5, "a = " + " + ".join(Z(i).replace("+ t]", "+ t])").replace("Zb[", "abs(Zb[") for i in guarded))
     o(5, "if not (a < INF) and STATUS[b, t] < 0:")
     o(6, "STATUS[b, t] = k + 1")
     o(4, "break")
     o(1, "return 0")
-    return o.text()

@@ -40,9 +40,10 @@ def _nl(q, nl):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 def run_single(D, Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv, pin, IN, DRQ, DRM, DRO, KEY,
-               Z0, OUT, RECI, OZ, ZF, N, flush):  # pragma: no cover - compiled
+               Z0, OUT, RECI, OZ, ZF, GM, N, flush):  # pragma: no cover - compiled
     """One trajectory. ``Z0``/``ZF``: ``[x; c]``; ``OUT[r, k]`` = scalar ``RECI[r]``; ``OZ[k+1]`` states
-    when ``OZ`` has ``N + 1`` rows. Returns -1, or the step at which a state became non-finite."""
+    when ``OZ`` has ``N + 1`` rows; ``GM[i]``: state ``i`` is flushed and checked (Program.guarded).
+    Returns -1, or the step at which a state became non-finite."""
     n, nc, nis, nw, npx, nsc = D[0], D[1], D[2], D[5], D[6], D[7]
     iq, isw, nl, npin, nrec, ncols, o_sc = D[8], D[9], D[10], D[11], D[12], D[13], D[14]
     o_w = nc + nis
@@ -94,16 +95,16 @@ def run_single(D, Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv, pin, 
         acc = 0.0
         for i in range(n):
             v = xn[i]
-            if abs(v) < flush:
+            if GM[i] and abs(v) < flush:
                 v = 0.0
             x[i] = v
-            acc += abs(v)
+            acc += abs(v) if GM[i] else 0.0
         for i in range(nc):
             v = cn[i]
-            if abs(v) < flush:
+            if GM[n + i] and abs(v) < flush:
                 v = 0.0
             V[i] = v
-            acc += abs(v)
+            acc += abs(v) if GM[n + i] else 0.0
         if rec_states:
             for i in range(n):
                 OZ[k + 1, i] = x[i]
@@ -121,7 +122,7 @@ def run_single(D, Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv, pin, 
 
 @njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 def run_batch(b0, b1, D, Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv, pin, INS, INL, LC,
-              DRQ, DRM, DRO, KEY, Z, OUT, RECI, OZ, SUMI, STATUS, N, k0, flush, phi):  # pragma: no cover
+              DRQ, DRM, DRO, KEY, Z, OUT, RECI, OZ, SUMI, STATUS, GM, N, k0, flush, phi):  # pragma: no cover
     """Blocks ``b0 .. b1 - 1`` of 64 lanes. ``PCv``/``XUv``: ``(plants, nnz, lanes)``, one plant block
     shared by all blocks or one per block; ``Z[b]``: rows ``[x, c, summary (9)]`` by lane."""
     n, nc, nis, nil, nlc, nw, npx, nsc = D[0], D[1], D[2], D[3], D[4], D[5], D[6], D[7]
@@ -229,16 +230,16 @@ def run_batch(b0, b1, D, Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv
                 acc = 0.0
                 for i in range(n):
                     v = xn[i, t]
-                    v = 0.0 if abs(v) < flush else v
+                    v = 0.0 if (GM[i] and abs(v) < flush) else v
                     XS[i, t] = v
                     Zb[i, t] = v
-                    acc += abs(v)
+                    acc += abs(v) if GM[i] else 0.0
                 for i in range(nc):
                     v = cn[i, t]
-                    v = 0.0 if abs(v) < flush else v
+                    v = 0.0 if (GM[n + i] and abs(v) < flush) else v
                     V[i, t] = v
                     Zb[n + i, t] = v
-                    acc += abs(v)
+                    acc += abs(v) if GM[n + i] else 0.0
                 if rec_states:
                     for i in range(n + nc):
                         OZ[b, k + 1, i, t] = Zb[i, t]

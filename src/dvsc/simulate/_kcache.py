@@ -191,7 +191,7 @@ def load_source(source: str, entry: str = "kernel"):
         The cache folder cannot be written.
     """
     key = hashlib.sha256((_salt() + source).encode()).hexdigest()[:24]
-    fn = _loaded.get(key)
+    fn = _loaded.get((key, entry))
     if fn is not None:
         return fn
     d, fd = cache_dir()
@@ -200,10 +200,12 @@ def load_source(source: str, entry: str = "kernel"):
     if _read(fd, name) != data:
         _write_atomic(fd, name, data)
     modname = f"dvsc_generated_{key}"
-    mod = types.ModuleType(modname)
-    mod.__file__ = str(d / name)
-    sys.modules[modname] = mod
-    exec(compile(source, mod.__file__, "exec"), mod.__dict__)  # the verified in-memory source, not the file
+    mod = sys.modules.get(modname)
+    if mod is None:
+        mod = types.ModuleType(modname)
+        mod.__file__ = str(d / name)
+        exec(compile(source, mod.__file__, "exec"), mod.__dict__)  # the verified in-memory source, not the file
+        sys.modules[modname] = mod
     fn = getattr(mod, entry)
-    _loaded[key] = fn
+    _loaded[(key, entry)] = fn
     return fn

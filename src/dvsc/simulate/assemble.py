@@ -223,15 +223,18 @@ def assemble(parts: LoopParts, d: Channel, o: Channel, v: Channel, r_plan: tuple
         pin, PB = ("u",) + tuple(f"d{j}" for j in range(rate)), np.vstack([P.B[None, :], P.B_sub])
     if true_s:
         b.scalar("s", Gxd, term(S("gx"), -1.0))
+    if dvsc:
+        b.scalar("innov", term(S("y_meas")), b.states_row("xi", -obs.C))
     b.scalar("pes", term(S("r")), term(S("m"), -1.0))
     b.scalar("pes_true", term(S("r")), term(S("p"), -1.0))
     b.scalar("e", term(S("y")), term(S("r"), -1.0))
 
     # ---- state rows
     if dvsc:
+        # innovation form, xi(k+1) = A xi + B u + H (y_meas - C xi): the same as (A - H C) xi + B u + H y_meas
+        # (eq. 2.28) without the dense H C, which costs a sparse modal model most of its terms
         u_obs = S("u") if st.observer_input == "applied" else S("u_law")
-        Aoh = obs.A_obs
-        b.state_rows("xi", [_add(b.states_row("xi", Aoh[i]), term(u_obs, obs.B[i]), term(S("y_meas"), obs.H[i]))
+        b.state_rows("xi", [_add(b.states_row("xi", obs.A[i]), term(u_obs, obs.B[i]), term(S("innov"), obs.H[i]))
                             for i in range(obs.m)])
         if generator:
             A_ref, B_ref = st.reference.A_ref, st.reference.B_ref

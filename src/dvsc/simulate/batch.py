@@ -22,6 +22,8 @@ from .trajectory import ReferenceModel
 
 __all__ = ["simulate_batch"]
 
+#: A ``metric_start`` given in seconds selects the sample it names although ``t / ts`` rounds.
+_START_SLACK = 1e-9
 #: The series ``record="outputs"`` keeps (the earlier default).
 OUTPUTS = ("y", "u", "s_hat", "d_hat", "d")
 _SUMMARY = ("rms", "max_abs_error", "rms_u", "peak_u", "fraction_outside", "reaching_violations", "pes_mean",
@@ -207,7 +209,7 @@ def simulate_batch(
     check_memory(T=T, N=N, series=len(names), state_width=plants[0].n + nc_est, record_states=rec.states,
                  signals=lane_signals + (1 if np.ndim(st.setpoint) == 2 else 0), limit=memory_limit)
     plan = seed_plan(seeds, T)
-    k0 = int(np.ceil(rec.metric_start / ts - 1e-9))
+    k0 = int(np.ceil(rec.metric_start / ts - _START_SLACK))
     if method == "reference":
         return _reference(plants, parts, st, dist, plan, names, rec, N, T, ts, tpi, k0)
     threads = int(os.environ.get("NUMBA_NUM_THREADS", len(os.sched_getaffinity(0)))) if threads is None else threads

@@ -18,6 +18,7 @@ import numpy as np
 from .._validate import as_positive, as_scalar
 from ..errors import InputError
 from .loop import LtiBlock
+from .seeds import check_seed
 from .trajectory import ReferenceModel
 
 __all__ = ["LoopStructure", "Disturbances", "Recording", "DEFAULT_FLUSH", "SERIES", "memory_limit"]
@@ -174,8 +175,6 @@ class Disturbances:
     def __post_init__(self):
         object.__setattr__(self, "input_rate", _rate(self.input_rate, "input_rate"))
         object.__setattr__(self, "output_rate", _rate(self.output_rate, "output_rate"))
-        from .signals import check_seed
-
         check_seed(self.seed, "seed")
 
 

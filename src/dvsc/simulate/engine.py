@@ -30,17 +30,17 @@ UNROLL_MAX_TERMS = int(os.environ.get("DVSC_UNROLL_MAX_TERMS", "400"))
 _patterns: dict = {}
 
 
-def _kernel(pattern: tuple, make):
-    k = _patterns.get(pattern)
+def _kernel(pattern: tuple, make, entry: str = "kernel"):
+    k = _patterns.get((pattern, entry))
     if k is None:
-        k = load_source(make(pattern))
-        _patterns[pattern] = k
+        k = load_source(make(pattern), entry)
+        _patterns[(pattern, entry)] = k
     return k
 
 
-def kernel_kind(p: Program, *, single: bool) -> str:
-    """``"unrolled"`` or ``"generic"``: which kernel family runs ``p``."""
-    terms = fold(p).terms() if single else p.terms()
+def kernel_kind(p: Program, *, single: bool, folded=None) -> str:
+    """``"unrolled"`` or ``"generic"``: which kernel family runs ``p`` (``folded``: ``fold(p)`` if known)."""
+    terms = (fold(p) if folded is None else folded).terms() if single else p.terms()
     return "unrolled" if terms <= UNROLL_MAX_TERMS else "generic"
 
 
@@ -49,6 +49,13 @@ def _csr(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ptr = np.zeros(M.shape[0] + 1, np.int64)
     np.add.at(ptr, rows + 1, 1)
     return np.cumsum(ptr), cols.astype(np.int64), np.ascontiguousarray(M[rows, cols], float)
+
+
+def _guard_mask(p: Program) -> np.ndarray:
+    """``Program.guarded`` as a boolean mask over ``z = [x; c]``."""
+    m = np.zeros(p.n + p.nc, np.bool_)
+    m[list(p.guarded)] = True
+    return m
 
 
 def _draw_arrays(p: Program):
@@ -76,9 +83,9 @@ def run_single(p: Program, IN: np.ndarray, KEY: np.ndarray, z0: np.ndarray, name
     OZ = np.empty((N + 1, nz)) if record_states else np.empty((1, nz))
     if record_states:
         OZ[0] = z0
-    kind = kernel_kind(p, single=True)
+    F = fold(p)
+    kind = kernel_kind(p, single=True, folded=F)
     if kind == "unrolled":
-        F = fold(p)
         OUT = np.empty((max(len(names), 1), N + 1))
         row = {nm: r for r, nm in enumerate(names)}
         RECROW = np.array([row.get(s, -1) for s in F.series], np.int64)
@@ -86,7 +93,8 @@ def run_single(p: Program, IN: np.ndarray, KEY: np.ndarray, z0: np.ndarray, name
         status = kern(cg.single_values(F), IN, KEY, z0, OUT, RECROW, OZ, ZF, N, float(flush))
         series = {nm: OUT[r, :N] for nm, r in row.items()}
     else:
-        from ._generic import dims, run_single as gen  # numba-compiled module, loaded on first large loop
+        # numba (0.4 s import, measured with -X importtime) only when a large loop is run
+        from ._generic import dims, run_single as gen
 
         OUT = np.empty((max(len(names), 1), N))
         RECI = np.array([p.record[nm] for nm in names], np.int64)
@@ -96,7 +104,8 @@ def run_single(p: Program, IN: np.ndarray, KEY: np.ndarray, z0: np.ndarray, name
         XUp, XUc, XUv = _csr(np.hstack([p.Ap, p.PB.T]))
         DRQ, DRM, DRO = _draw_arrays(p)
         status = gen(dims(p, len(names)), Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv,
-                     np.array(p.pin, np.int64), IN, DRQ, DRM, DRO, KEY, z0, OUT, RECI, OZ, ZF, N, float(flush))
+                     np.array(p.pin, np.int64), IN, DRQ, DRM, DRO, KEY, z0, OUT, RECI, OZ, ZF, _guard_mask(p), N,
+                     float(flush))
         series = {nm: OUT[r] for r, nm in enumerate(names)}
     return SingleOut(series, OZ if record_states else None, ZF, int(status), kind)
 
@@ -158,7 +167,8 @@ def run_batch(p: Program, T: int, plants: tuple | None, INS, INL, LC, KEY, z0: n
     kind = kernel_kind(p, single=False)
     if kind == "unrolled":
         pm = cg.plant_masks(PC, Ap, PB)
-        Z = np.zeros((T, nz + cg.SUMMARY_ROWS + p.nw))
+        pat = cg.batch_pattern(p, per_plant, pm)
+        Z = np.zeros((T, cg.batch_rows(pat)))
         Z[:, :nz] = z0
         Z[:, nz + 6] = -1.0
         Zb = blocks(Z, T)
@@ -172,11 +182,12 @@ def run_batch(p: Program, T: int, plants: tuple | None, INS, INL, LC, KEY, z0: n
         rec = sorted(p.record.values())
         row = {p.record[nm]: r for r, nm in enumerate(names)}
         RECROW = np.array([row.get(i, -1) for i in rec], np.int64)
-        kern = _kernel(cg.batch_pattern(p, per_plant, pm), cg.batch_source)
-        args = (cg.batch_values(p, per_plant, phi), PM, INS, INLb, LCb, KEYb, Zb, OUT, RECROW, OZ, status, N,
-                int(k0), float(flush))
+        kern = _kernel(pat, cg.batch_source, "kernel" if names else "kernel0")
+        args = (cg.batch_values(p, per_plant, phi), PM, INS, INLb, LCb, KEYb, Zb.reshape(nb, -1), OUT, RECROW, OZ,
+                status, N, int(k0), float(flush))
     else:
-        from ._generic import dims, run_batch as gen  # numba-compiled module, loaded on first large loop
+        # numba (0.4 s import, measured with -X importtime) only when a large loop is run
+        from ._generic import dims, run_batch as gen
 
         Z = np.zeros((T, nz + cg.SUMMARY_ROWS))
         Z[:, :nz] = z0
@@ -203,7 +214,7 @@ def run_batch(p: Program, T: int, plants: tuple | None, INS, INL, LC, KEY, z0: n
         kern = gen
         args = (dims(p, len(names)), Rp, Rc, Rv, Ap_, Acc, Acv, PCp, PCc, PCv, XUp, XUc, XUv,
                 np.array(p.pin, np.int64), INS, INLb, LCb, DRQ, DRM, DRO, KEYb, Zb, OUT, RECI, OZ, SUMI, status,
-                N, int(k0), float(flush), float(phi))
+                _guard_mask(p), N, int(k0), float(flush), float(phi))
     _run_blocks(kern, nb, args, threads)
     Zt = unblock(Zb, T)
     series = {nm: unblock(OUT[:, r, :N], T) for r, nm in enumerate(names)}

@@ -71,6 +71,17 @@ class Program:
         return len(self.names)
 
     @property
+    def guarded(self) -> tuple:
+        """Indices into ``z = [x; c]`` that are flushed and checked for non-finite values: all but the
+        in-kernel noise filters' states (always driven by noise, so never subnormal; a filter that
+        diverged shows in the plant state it drives)."""
+        free = set()
+        for name, sl in self.states.items():
+            if name.startswith("f_"):
+                free.update(range(self.n + sl.start, self.n + sl.stop))
+        return tuple(i for i in range(self.n + self.nc) if i not in free)
+
+    @property
     def o_is(self) -> int:
         return self.nc
 
@@ -267,13 +278,21 @@ def scaled(row: dict, a: float) -> dict:
     return {c: v * a for c, v in row.items() if v * a != 0}
 
 
+#: Scalars kept as their own values in the folded form when they combine several terms: the
+#: disturbance channels depend only on noise-filter states, inputs and normals (never on the switching
+#: function), so substituting them into every state row would only multiply the terms (a 4-state
+#: shaping filter at the plant input: n x 4 products instead of 4 + n).
+KEEP = ("d", "o", "v") + tuple(f"d{j}" for j in range(64))
+
+
 @dataclass(frozen=True, eq=False)
 class Folded:
-    """A program with every linear scalar substituted (the single-trajectory kernels' form).
+    """A program with its linear scalars substituted (the single-trajectory kernels' form).
 
-    Columns ``B = [x (n), c (nc), inputs (nis), normals (nw), 1]``; per step::
+    Columns ``B = [x (n), c (nc), inputs (nis), normals (nw), 1, p (npre)]``, where ``p = P B[:nb]`` are
+    the kept disturbance scalars (:data:`KEEP`), computed first; per step::
 
-        q = Q B;  sw = nl(q);  z(k+1) = M B + msw sw  (z = [x; c]);  series_r = E_r B + esw_r sw
+        p = P B;  q = Q B;  sw = nl(q);  z(k+1) = M B + msw sw  (z = [x; c]);  series_r = E_r B + esw_r sw
 
     so that only ``q -> sw -> z(k+1)`` is on the loop-carried chain.
     """
@@ -282,6 +301,7 @@ class Folded:
     nc: int
     nis: int
     nw: int
+    P: np.ndarray
     Q: np.ndarray
     M: np.ndarray
     msw: np.ndarray
@@ -289,18 +309,22 @@ class Folded:
     esw: np.ndarray
     nl: int
     series: tuple  # names of the rows of E
+    guarded: tuple = ()  # z indices flushed and checked (Program.guarded)
 
     @property
     def nb(self) -> int:
         return self.n + self.nc + self.nis + self.nw + 1
 
+    @property
+    def npre(self) -> int:
+        return self.P.shape[0]
+
     def terms(self) -> int:
-        return int(np.count_nonzero(self.Q) + np.count_nonzero(self.M) + np.count_nonzero(self.msw)
-                   + np.count_nonzero(self.E) + np.count_nonzero(self.esw))
+        return int(sum(np.count_nonzero(a) for a in (self.P, self.Q, self.M, self.msw, self.E, self.esw)))
 
 
 def fold(p: Program) -> Folded:
-    """Substitute every linear scalar of ``p`` (single trajectory: no lane inputs)."""
+    """Substitute the linear scalars of ``p`` (single trajectory: no lane inputs); see :class:`Folded`."""
     if p.nil or p.nlc:
         raise ValueError("fold is for single-trajectory programs")
     n, nc = p.n, p.nc
@@ -309,7 +333,9 @@ def fold(p: Program) -> Folded:
     vmap = np.concatenate([np.arange(n, n + nc), np.arange(n + nc, n + nc + p.nis),
                            np.arange(n + nc + p.nis, nb)])
     nbase = p.o_sc
-    ex = np.zeros((p.nsc, nb))  # scalar i = ex[i] B + sw_coef[i] sw
+    raw = np.zeros((p.nsc, nb))  # scalar i over B[:nb] (only for the kept ones)
+    pre: list[int] = []
+    ex = np.zeros((p.nsc, nb + p.nsc))  # scalar i = ex[i] [B, p] + sw_coef[i] sw (p columns reserved)
     sw_coef = np.zeros(p.nsc)
     for i in range(p.nsc):
         if i < p.npx:
@@ -323,9 +349,16 @@ def fold(p: Program) -> Folded:
         for j in np.flatnonzero(row[nbase:]):
             ex[i] += row[nbase + j] * ex[j]
             sw_coef[i] += row[nbase + j] * sw_coef[j]
+        if p.names[i] in KEEP and np.count_nonzero(ex[i]) > 1 and not np.any(ex[i, :n]) and sw_coef[i] == 0:
+            raw[i] = ex[i, :nb]
+            ex[i] = 0.0
+            ex[i, nb + len(pre)] = 1.0
+            pre.append(i)
     if p.iq >= 0 and sw_coef[p.iq] != 0:
         raise ValueError("the switching function depends on its own output")
-    M = np.zeros((n + nc, nb))
+    ncol = nb + len(pre)
+    ex = ex[:, :ncol]
+    M = np.zeros((n + nc, ncol))
     msw = np.zeros(n + nc)
     M[:n, :n] = p.Ap
     for k, i in enumerate(p.pin):
@@ -338,7 +371,8 @@ def fold(p: Program) -> Folded:
             M[n + r] += row[nbase + j] * ex[j]
             msw[n + r] += row[nbase + j] * sw_coef[j]
     series = tuple(p.record)
-    E = np.array([ex[p.record[s]] for s in series]).reshape(len(series), nb)
+    E = np.array([ex[p.record[s]] for s in series]).reshape(len(series), ncol)
     esw = np.array([sw_coef[p.record[s]] for s in series])
-    Q = ex[p.iq] if p.iq >= 0 else np.zeros(nb)
-    return Folded(n, nc, p.nis, p.nw, Q, M, msw, E, esw, p.nl, series)
+    Q = ex[p.iq] if p.iq >= 0 else np.zeros(ncol)
+    P = raw[pre].reshape(len(pre), nb)
+    return Folded(n, nc, p.nis, p.nw, P, Q, M, msw, E, esw, p.nl, series, p.guarded)

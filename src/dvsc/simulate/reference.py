@@ -55,8 +55,9 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
     ``c0``: the observer's (DVSC) or the linear controller's initial state. A
     multirate plant (:meth:`~dvsc.simulate.Plant.multirate`) is advanced
     ``rate`` times per step by its fast model. The flush applies to the plant
-    and controller states (the kernels flush every state; below 1e-280 the
-    difference is far below any tolerance).
+    and controller states (the kernels also flush the blocks' and the reference
+    model's states, not the noise filters'; below 1e-280 the difference is far
+    below any tolerance).
     """
     P, ctl, obs, st = parts.plant, parts.controller, parts.observer, parts.structure
     N = sig.r.size

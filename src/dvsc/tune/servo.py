@@ -98,7 +98,8 @@ def scenario_disturbances(spec: Any) -> tuple[tuple, str | None, tuple]:
                 elif sig.kind == "sinusoids":
                     for a, f, ph in zip(sig.amplitudes, sig.frequencies_hz, sig.phases_deg):
                         if a > 0 and f > 0:
-                            models.append(rro(f, [a], [ph], where=where, name=f"sinusoid {f:g} Hz at the plant {where}"))
+                            models.append(rro(f, [a], [ph], where=where,
+                                              name=f"sinusoid {f:g} Hz at the plant {where}"))
                         elif a > 0:
                             notes.append(f"the 0 Hz sinusoid of amplitude {a:g} is a constant: not part of the 3-sigma")
                 elif sig.kind == "bias":

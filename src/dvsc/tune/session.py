@@ -29,7 +29,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import pipeline as P
-from .._format import db, num
+from .._format import db, num, quantity
 from .._fs import write_text_atomic
 from ..design import solve_constraints
 from ..errors import DesignFileError, DvscError, InputError
@@ -225,7 +225,7 @@ class TuneSession:
                                      diagnostics=self.check.diagnostics, lqr_method=h.lqr_method)
                     if res.rho is None:
                         raise InputError(f"{spec.path}: hyperplane.rho = \"auto\": {res.message}")
-                    rho = snap(res.rho)
+                    rho = float(res.rho)  # exact: the search's result sits on the tolerance
                 else:
                     rho = float(h.rho[0])
             else:
@@ -392,7 +392,8 @@ class TuneSession:
             view.update(t=np.asarray(r.t), position=np.asarray(r.y) * scale, reference=np.asarray(r.r) * scale,
                         u=np.asarray(r.u), s_over_phi=np.asarray(r.s_hat) / params.phi, step_metrics=dict(run.metrics))
             if not math.isfinite(run.metrics.get("settling_time") or math.inf):
-                notes.append(f"the step '{self.step.name}' did not settle within its {self.step.duration:g} s")
+                notes.append(f"the step '{self.step.name}' did not settle within its "
+                             f"{quantity(self.step.duration, 's')}")
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
             notes.append(f"step not simulated: {_first_line(exc)}")
         lap("step")
@@ -401,13 +402,13 @@ class TuneSession:
             view["pes"] = pp
             if pp.sigma_S is not None and pp.sigma_S > 0:
                 if params.phi < pp.sigma_S:
-                    warnings.append(f"the boundary layer phi = {params.phi:.3g} is thinner than the noise itself "
-                                    f"(sigma_S = {pp.sigma_S:.3g} under the disturbances of '{self.pes_source}'): S "
+                    warnings.append(f"the boundary layer phi = {num(params.phi)} is thinner than the noise itself "
+                                    f"(sigma_S = {num(pp.sigma_S)} under the disturbances of '{self.pes_source}'): S "
                                     "is outside the layer most of the time and the linear analysis does not describe "
                                     "the loop; widen phi")
                 elif params.phi < LAYER_SIGMAS * pp.sigma_S:
-                    warnings.append(f"the boundary layer phi = {params.phi:.3g} is thinner than {LAYER_SIGMAS:g} "
-                                    f"sigma_S = {LAYER_SIGMAS * pp.sigma_S:.3g} under the disturbances of "
+                    warnings.append(f"the boundary layer phi = {num(params.phi)} is thinner than {LAYER_SIGMAS:g} "
+                                    f"sigma_S = {num(LAYER_SIGMAS * pp.sigma_S)} under the disturbances of "
                                     f"'{self.pes_source}': S leaves the layer now and then, and the linear analysis "
                                     "only approximates the loop")
         lap("pes")
@@ -420,13 +421,18 @@ class TuneSession:
     # ------------------------------------------------------------------
     # the slow part
     # ------------------------------------------------------------------
-    def slow(self, s: TuneSettings, view: TuneView | None = None) -> SlowView:
-        """The family table and the recovery limit (:func:`tune_slow`)."""
-        with self.lock:
-            return self._slow(s, view)
+    def slow(self, s: TuneSettings, stale: Callable[[], bool] | None = None) -> SlowView | None:
+        """The family table and the recovery limit (:func:`tune_slow`).
 
-    def _slow(self, s: TuneSettings, view: TuneView | None) -> SlowView:
+        ``stale()`` true (the page's settings moved on) before or between the two parts: None, the work skipped.
+        """
+        with self.lock:
+            return self._slow(s, stale or (lambda: False))
+
+    def _slow(self, s: TuneSettings, stale: Callable[[], bool]) -> SlowView | None:
         t0 = time.perf_counter()
+        if stale():
+            return None
         try:
             doc, spec = self._parsed(s)
             params = solve_constraints(**spec.dvsc.given)
@@ -439,7 +445,8 @@ class TuneSession:
         fam = rows = None
         if self.members:
             fam = P.evaluate_family(self.plant, list(self.members.values()), a.F, a.G, params, observer,
-                                    omega=self.omega, scenarios=[self.step], feedforward=bool(spec.observer.feedforward),
+                                    omega=self.omega, scenarios=[self.step],
+                                    feedforward=bool(spec.observer.feedforward),
                                     switching=self.switching)
             rows = SlowView.member_rows(fam, self.step.duration)
             if not fam.all_stable:
@@ -447,6 +454,8 @@ class TuneSession:
                 warnings.append(f"UNSTABLE on {len(bad)} of {len(fam.members)} family members ({', '.join(bad[:3])}"
                                 f"{' ...' if len(bad) > 3 else ''})")
         far_rho = far_err = None
+        if stale():
+            return None
         if s.hyperplane == "qltr" and a.recovery_error_db is not None:
             far_rho = snap(s.rho * FAR_RHO_FACTOR)
             far_s = s.replace(rho=far_rho)
@@ -455,7 +464,7 @@ class TuneSession:
                 _, fa = self._design(fspec, tkey, target, float(params.alpha))
                 far_err = fa.recovery_error_db
             except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-                notes.append(f"recovery at rho = {far_rho:.3g} not computed: {_first_line(exc)}")
+                notes.append(f"recovery at rho = {num(far_rho)} not computed: {_first_line(exc)}")
             if far_err is not None:
                 warnings += self._limit_warning(a.recovery_error_db, far_rho, far_err)
         return SlowView(s, fam, rows or (), far_rho, far_err, tuple(warnings), tuple(notes), time.perf_counter() - t0)
@@ -464,15 +473,17 @@ class TuneSession:
         if err <= self.tolerance_db:
             return []
         zeros = [z for z in self.check.diagnostics.zero_info if z.outside_unit_circle]
+        e, t = db(err), db(self.tolerance_db)
+        if e == t:  # one decimal hides the difference: show it
+            e, t = f"{err:.4f} dB", f"{self.tolerance_db:.4f} dB"
         if err - far_err < PLATEAU_DB:
             cause = ("the plant's zero(s) outside the unit circle: " + "; ".join(z.explanation.split(":")[0]
                                                                                  for z in zeros)) if zeros else \
                 "the plant (no zero outside the unit circle was found; see dvsc check)"
-            return [f"non-minimum-phase limit reached: the recovery error {db(err)} stays above the tolerance "
-                    f"{db(self.tolerance_db)} and a 1e4 times larger rho ({num(far_rho)}) gives {db(far_err)}; "
-                    f"recovery is limited by {cause}"]
-        return [f"the recovery error {db(err)} is above the tolerance {db(self.tolerance_db)}; a larger rho "
-                f"improves it ({db(far_err)} at rho = {num(far_rho)})"]
+            return [f"non-minimum-phase limit reached: the recovery error {e} stays above the tolerance {t} and a "
+                    f"1e4 times larger rho ({num(far_rho)}) gives {db(far_err)}; recovery is limited by {cause}"]
+        return [f"the recovery error {e} is above the tolerance {t}; a larger rho improves it ({db(far_err)} at "
+                f"rho = {num(far_rho)})"]
 
     # ------------------------------------------------------------------
     # save
@@ -547,7 +558,7 @@ def tune_update(session: TuneSession, settings: TuneSettings) -> TuneView:
     >>> dict(v.readout())["recovered crossover"], dict(v.readout())["gain margin"]
     ('1.12e3 rad/s', '23.4 dB at 1.75e4 rad/s')
     >>> tune_update(s, s.initial_settings().replace(alpha=0.0)).error
-    'dvsc.alpha = 0: expected the real sliding eigenvalue alpha = 1 - K/phi, inside (-1, 1) and not 0 (eq. 2.47)'
+    'dvsc.alpha = 0.0: expected the real sliding eigenvalue alpha = 1 - K/phi, inside (-1, 1) and not 0 (eq. 2.47)'
     """
     return session.update(settings)
 

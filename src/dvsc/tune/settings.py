@@ -31,7 +31,8 @@ __all__ = ["TuneSettings", "settings_document", "scale_weight", "weight_matrix",
 
 #: The family "member" that is the file's own plant.
 NOMINAL = "nominal"
-TARGET_METHODS = ("kalman", "crossover")
+#: Target filters: Kalman weights, a requested crossover, or the weights of the file's ``[[disturbances]]``.
+TARGET_METHODS = ("kalman", "crossover", "disturbances")
 HYPERPLANE_METHODS = ("qltr", "lqr", "placement")
 AUGMENTATIONS = ("none", "bias", "disturbance-state")
 #: Log-slider values (rho, phi, Q scale, crossover) are rounded to this many
@@ -42,7 +43,7 @@ SNAP_DIGITS = 3
 DEFAULT_DISTURBANCE_WEIGHT = 1.0
 
 
-def snap(x: float, digits: int = SNAP_DIGITS) -> float:
+def snap(x: float, digits: int = SNAP_DIGITS, *, up: bool = False) -> float:
     """``x`` rounded to ``digits`` significant digits (what a log slider sets).
 
     Parameters
@@ -50,6 +51,8 @@ def snap(x: float, digits: int = SNAP_DIGITS) -> float:
     x : float
         A finite positive or negative number (0 stays 0).
     digits : int
+    up : bool
+        Round a positive ``x`` up (never below ``x``), e.g. for a boundary layer that must hold ``4 sigma``.
 
     Returns
     -------
@@ -62,13 +65,19 @@ def snap(x: float, digits: int = SNAP_DIGITS) -> float:
 
     Examples
     --------
-    >>> snap(10 ** 14.3), snap(3.14159e-5), snap(0.0)
-    (200000000000000.0, 3.14e-05, 0.0)
+    >>> snap(10 ** 14.3), snap(3.14159e-5), snap(0.0), snap(6.6125e-6, up=True)
+    (200000000000000.0, 3.14e-05, 0.0, 6.62e-06)
     """
     x = float(x)
     if not math.isfinite(x):
         raise InputError(f"expected a finite number; got {x!r}")
-    return x if x == 0 else float(f"{x:.{digits - 1}e}")
+    if x == 0:
+        return x
+    s = float(f"{x:.{digits - 1}e}")
+    if up and s < x:
+        mant, exp = f"{s:.{digits - 1}e}".split("e")
+        s = float(f"{float(mant) + 10.0 ** (1 - digits):.{digits - 1}f}e{exp}")
+    return s
 
 
 @dataclass(frozen=True)
@@ -83,10 +92,11 @@ class TuneSettings:
         qLTR weight (``Qd = rho C'C``); with ``hyperplane = "lqr"`` the factor on ``Qd``.
     phi : float
         Boundary layer thickness (``dt`` stays the file's; eqs. 2.42-2.44 give K, gamma, epsilon).
-    target : {"kalman", "crossover"}
-        Target filter: Kalman weights (``Q = q_scale Q0``) or a requested crossover.
+    target : {"kalman", "crossover", "disturbances"}
+        Target filter: Kalman weights (``Q = q_scale Q0``), a requested crossover, or the weights of the
+        file's ``[[disturbances]]`` (times ``q_scale``).
     q_scale : float
-        Factor on the file's process-noise weight ``Q0`` (``target = "kalman"``).
+        Factor on the process-noise weight (``target = "kalman"`` or ``"disturbances"``).
     crossover : float or None
         Requested target crossover in rad/s (``target = "crossover"``).
     hyperplane : {"qltr", "lqr", "placement"}
@@ -121,6 +131,20 @@ class TuneSettings:
     def replace(self, **changes: Any) -> "TuneSettings":
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
+
+    def label(self) -> str:
+        """Every field in one short line (the page's status tags carry it, so a test knows what is shown).
+
+        Examples
+        --------
+        >>> TuneSettings(alpha=-0.92, rho=1e14, phi=4e-5).label()[:45]
+        'alpha=-0.92 rho=1e+14 phi=4e-05 target=kalman'
+        """
+        parts = []
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            parts.append(f"{f.name}={v:g}" if isinstance(v, float) else f"{f.name}={v}")
+        return " ".join(parts)
 
     def key(self, *names: str) -> tuple:
         """The values of ``names`` (all fields when none), hashable: the cache key of a design step."""
@@ -199,7 +223,7 @@ def _poles_toml(poles: tuple) -> list:
     return out
 
 
-def settings_document(source: dict, s: TuneSettings, *, dt: float, q0: Any, qd0: Any) -> dict:
+def settings_document(source: dict, s: TuneSettings, *, dt: float, kalman0: Any, qd0: Any) -> dict:
     """The design-file document (parsed-TOML form) of the original file ``source`` tuned to ``s``.
 
     ``[dvsc]`` becomes ``alpha, dt, phi`` (the file's ``switching`` kept);
@@ -214,9 +238,9 @@ def settings_document(source: dict, s: TuneSettings, *, dt: float, q0: Any, qd0:
     s : TuneSettings
     dt : float
         The DVSC sampling period (the file's).
-    q0 : float, list or list of lists
-        The process-noise weight that ``q_scale = 1`` means (the file's ``Q``, or for a
-        crossover file the scaled ``Q`` its crossover search found).
+    kalman0 : (G, Q, R) or None
+        The Kalman weights that ``target = "kalman"`` with ``q_scale = 1`` means, in design-file form
+        (the file's own, or those its crossover / disturbance target found); needed for ``"kalman"`` only.
     qd0 : float, list or list of lists
         The LQR weight that ``rho = 1`` means with ``hyperplane = "lqr"``.
 
@@ -236,8 +260,8 @@ def settings_document(source: dict, s: TuneSettings, *, dt: float, q0: Any, qd0:
     ...        "target": {"method": "kalman", "G": "input", "Q": 1.0},
     ...        "dvsc": {"alpha": -0.5, "dt": 1e-3, "phi": 1e-3},
     ...        "hyperplane": {"method": "qltr", "rho": [1e2, 1e4]}}
-    >>> doc = settings_document(src, TuneSettings(alpha=-0.6, rho=1e3, phi=2e-3, q_scale=10.0), dt=1e-3, q0=1.0,
-    ...                         qd0=[[1.0, 0.0], [0.0, 0.0]])
+    >>> doc = settings_document(src, TuneSettings(alpha=-0.6, rho=1e3, phi=2e-3, q_scale=10.0), dt=1e-3,
+    ...                         kalman0=("input", 1.0, 1.0), qd0=[[1.0, 0.0], [0.0, 0.0]])
     >>> doc["dvsc"], doc["target"]["Q"], doc["hyperplane"]
     ({'alpha': -0.6, 'dt': 0.001, 'phi': 0.002}, 10.0, {'method': 'qltr', 'rho': [1000.0], 'lqr_method': 'constrained'})
     """
@@ -251,13 +275,16 @@ def settings_document(source: dict, s: TuneSettings, *, dt: float, q0: Any, qd0:
     old_t = source.get("target", {})
     g = old_t.get("G", "input")
     if s.target == "kalman":
-        t: dict[str, Any] = {"method": "kalman", "G": g, "Q": scale_weight(q0, s.q_scale)}
-        if old_t.get("method") == "kalman" and "R" in old_t:
-            t["R"] = old_t["R"]
+        if kalman0 is None:
+            raise InputError("target = 'kalman' needs the Kalman weights it starts from")
+        g0, q0, r0 = kalman0
+        t: dict[str, Any] = {"method": "kalman", "G": g0, "Q": scale_weight(q0, s.q_scale), "R": r0}
     elif s.target == "crossover":
         if s.crossover is None:
             raise InputError("target = 'crossover' needs a crossover (rad/s)")
         t = {"method": "crossover", "crossover": float(s.crossover), "G": g}
+    elif s.target == "disturbances":
+        t = {"method": "disturbances", "q_scale": float(s.q_scale)}
     else:
         raise InputError(f"target must be one of {', '.join(TARGET_METHODS)}; got {s.target!r}")
     doc["target"] = t
@@ -287,7 +314,8 @@ def settings_document(source: dict, s: TuneSettings, *, dt: float, q0: Any, qd0:
         o = copy.deepcopy(old_o)
         o["feedforward"] = bool(s.feedforward)
     elif s.augmentation == "bias":
-        o = {"augmentation": "bias", "disturbance_weight": DEFAULT_DISTURBANCE_WEIGHT, "feedforward": bool(s.feedforward)}
+        o = {"augmentation": "bias", "disturbance_weight": DEFAULT_DISTURBANCE_WEIGHT,
+             "feedforward": bool(s.feedforward)}
     elif s.augmentation == "disturbance-state":
         raise InputError("augmentation 'disturbance-state' needs a disturbance model ([observer.disturbance]); "
                          "this file has none")

@@ -42,7 +42,7 @@ def margin_text(m: Any) -> tuple[str, str]:
     >>> import control
     >>> from dvsc.analysis.margins import margins
     >>> margin_text(margins(control.ss([[1.0]], [[1.0]], [[0.5]], [[0.0]], 0.1)))
-    ('inf dB (no phase crossover)', '75.5 deg at 5.05 rad/s (first gain crossover)')
+    ('12.0 dB at 31.4 rad/s', '75.5 deg at 5.05 rad/s (first gain crossover)')
     >>> margin_text(None)
     ('n/a', 'n/a')
     """
@@ -278,7 +278,7 @@ class SlowView(Result):
             st = next(iter(m.scenarios.values()), {}) if m.scenarios else {}
             unstable = not m.stable
             rows.append({
-                "name": m.name + ("  (worst)" if m.name == fam.worst_member else ""),
+                "name": ("(worst) " if m.name == fam.worst_member else "") + m.name,
                 "stable": yesno(m.stable),
                 "gain_margin": "UNSTABLE" if unstable else (db(m.gain_margin_db) if m.gain_margin_db is not None
                                                             else "n/a"),

@@ -274,9 +274,11 @@ def recovery_numbers(d: Chapter5Design) -> list[dict[str, float]]:
 
     Examples
     --------
+    On a coarse 40-point grid (listing C.2's 700 points give -18.87 dB):
+
     >>> d = run_chapter_5_design(rhos=(1e14,), omega=np.logspace(1, 5, 40))
     >>> round(recovery_numbers(d)[0]["max_relative_error_db_below_crossover"], 1)
-    -18.9
+    -19.2
     """
     tl = d.target.loop
     nyq = np.pi / d.ts

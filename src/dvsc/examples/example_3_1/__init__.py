@@ -190,7 +190,7 @@ def claims(r: Example31Result) -> tuple:
             thesis="zero steady-state error", value=sse,
             measured=", ".join(f"{m}: max |e_ss| = {num(max(v))}" for m, v in sse.items()),
             holds=all(x <= SSE_REL * abs(rj) for v in sse.values() for x, rj in zip(v, r.ref)),
-            criterion=f"|r - y(inf)| <= {num(SSE_REL)} |r| in both channels (closed-loop DC gain)",
+            criterion=f"|r - y_ss| <= {num(SSE_REL)} |r| in both channels (y_ss from the closed-loop DC gain)",
             reason_if_differs="a steady-state error remains",
         ))
     return tuple(out)

@@ -1,0 +1,496 @@
+"""The campaign's work, planned on the client: members, design points, scenarios, seeds and the chunk grid.
+
+Axes, in the store's order: ``member, seed, alpha, rho, phi, scenario``
+(:data:`DIMS`). A *chunk* is a block ``members[i:i+cm] x seeds[j:j+cs]`` at one
+design point and one scenario: one task, one region of the store, one
+:func:`dvsc.simulate.simulate_batch` call of ``cm * cs`` trajectories
+(member-major). ``cs = min(seeds, chunk_size)`` and ``cm = chunk_size // cs``
+(at most the number of members).
+
+Design points are computed here, once, on the nominal design model: the
+target filter and the observer of the file, then for each alpha the
+hyperplanes of every rho (qLTR; "as designed" with ``rho = "auto"`` runs the
+auto-rho search per alpha), and the DVSC quantities with alpha and / or phi
+replaced (the other given values kept, as ``dvsc sweep`` does). A design point
+that cannot be designed is kept with its reason; its runs are stored as NaN
+and not stable.
+
+Memory of one chunk in a worker (:func:`chunk_memory`, refused above
+``campaign.max_chunk_memory_mb`` before any design work): the kernel keeps only
+final states and in-kernel sums (summaries are reduced in the worker; no
+trajectory leaves it), plus the recorded series a metric needs: ``y`` for the
+settling time (step, seek, initial scenarios), the PES with ``keep_series``.
+Each recorded series costs ``2 x 8 x 64 ceil(T / 64) x (N + 1)`` bytes
+(kernel buffer and its copy, T runs of N steps), the settling time another
+``8 T N``; the rest is O(T) and O(N).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from .._format import num, quantity
+from .._result import Result
+from ..errors import DesignFileError, DvscError
+from .load import CampaignInput
+from .scenarios import RunScenario, fixed_blocks, run_scenarios
+
+__all__ = ["DIMS", "DesignPoint", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid"]
+
+#: The axes of the store, in order.
+DIMS = ("member", "seed", "alpha", "rho", "phi", "scenario")
+#: Trajectories per kernel block (dvsc.simulate's lane width; recorded series are padded to it).
+_LANES = 64
+#: Fixed allowance for one chunk's small arrays (seeds, keys, summaries), bytes.
+_BASE_BYTES = 1 << 20
+
+
+@dataclass(frozen=True)
+class DesignPoint:
+    """The controller at one ``(alpha, rho, phi)`` of the grid.
+
+    Parameters
+    ----------
+    alpha, rho, phi : float
+        Coordinates (``rho`` is NaN for a hyperplane without a qLTR weight, and
+        for "as designed" with ``rho = "auto"``, whose rho is :attr:`design_rho`).
+    design_rho : float
+        The rho the hyperplane was designed with (NaN without one).
+    controller : DvscController or None
+        None when the point could not be designed (:attr:`error` says why).
+    F : ndarray or None
+        Equivalent feedback inside the boundary layer (eq. 4.2).
+    error : str or None
+
+    Examples
+    --------
+    >>> DesignPoint(-0.5, 1e4, 1e-3, 1e4, None, None, "no design").ok
+    False
+    """
+
+    alpha: float
+    rho: float
+    phi: float
+    design_rho: float
+    controller: Any
+    F: Any
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether the point has a controller."""
+        return self.controller is not None
+
+
+@dataclass(frozen=True)
+class Common:
+    """Everything a chunk's task needs, sent once to each worker (scattered).
+
+    Parameters
+    ----------
+    key : str
+        The campaign's identity (:func:`dvsc.campaign.store.campaign_key`).
+    store, markers : str
+        Paths of the Zarr store and of the completion markers' folder.
+    shape, chunks : tuple of int
+        Axis sizes (:data:`DIMS`) and ``(cm, cs)``.
+    ts, scale : float
+        Sample time; output unit -> reporting unit.
+    metrics : tuple of str
+    keep_series : bool
+    metric_start : float
+    plants : tuple of dvsc.simulate.Plant
+        One per member.
+    observer : dvsc.simulate.Observer
+    designs : tuple of DesignPoint
+        Flattened over (alpha, rho, phi), C order.
+    linear_stable : ndarray
+        ``(designs, members)``: the loop inside the boundary layer is stable (None with fixed blocks).
+    scenarios : tuple of RunScenario
+    seeds : tuple of int
+    base_seed : int
+    feedforward : bool
+    actuator_block, sensor_block : LtiBlock or None
+
+    Examples
+    --------
+    >>> Common.__dataclass_fields__["shape"].type
+    'tuple'
+    """
+
+    key: str
+    store: str
+    markers: str
+    shape: tuple
+    chunks: tuple
+    ts: float
+    scale: float
+    metrics: tuple
+    keep_series: bool
+    metric_start: float
+    plants: tuple
+    observer: Any
+    designs: tuple
+    linear_stable: Any
+    scenarios: tuple
+    seeds: tuple
+    base_seed: int
+    feedforward: bool
+    actuator_block: Any = None
+    sensor_block: Any = None
+
+    @property
+    def grid(self) -> tuple[int, ...]:
+        """Number of chunks along each axis."""
+        M, S = self.shape[:2]
+        cm, cs = self.chunks
+        return (math.ceil(M / cm), math.ceil(S / cs)) + tuple(self.shape[2:])
+
+    @property
+    def n_chunks(self) -> int:
+        """Number of chunks (tasks)."""
+        return math.prod(self.grid)
+
+    def region(self, cid: int) -> tuple[slice, ...]:
+        """The store region of chunk ``cid`` (C order over :attr:`grid`), one slice per axis."""
+        idx = np.unravel_index(int(cid), self.grid)
+        cm, cs = self.chunks
+        M, S = self.shape[:2]
+        m0, s0 = int(idx[0]) * cm, int(idx[1]) * cs
+        return (slice(m0, min(M, m0 + cm)), slice(s0, min(S, s0 + cs))) + tuple(slice(int(i), int(i) + 1)
+                                                                               for i in idx[2:])
+
+    def runs_in(self, cid: int) -> int:
+        """Runs of chunk ``cid``."""
+        r = self.region(cid)
+        return (r[0].stop - r[0].start) * (r[1].stop - r[1].start)
+
+
+@dataclass(frozen=True, repr=False)
+class CampaignPlan(Result):
+    """A planned campaign: the common task data, the coordinates and the estimates.
+
+    Attributes
+    ----------
+    input : CampaignInput
+    common : Common
+    coords : dict
+        Axis name -> coordinate values.
+    member_changes : tuple of dict
+        What each member changes from the nominal plant.
+    designs : tuple of DesignPoint
+    units : dict
+        Metric -> unit.
+    chunk_bytes : int
+        Memory estimate of one chunk's simulation (:func:`chunk_memory`).
+    store_bytes : int
+        Size of the result store (uncompressed).
+    steps : int
+        Simulated steps of the whole campaign.
+
+    Examples
+    --------
+    >>> CampaignPlan.__dataclass_fields__["steps"].type
+    'int'
+    """
+
+    input: Any = field(metadata={"json": False})
+    common: Any = field(metadata={"json": False})
+    coords: dict
+    member_changes: tuple
+    designs: tuple = field(metadata={"json": False})
+    units: dict
+    chunk_bytes: int
+    store_bytes: int
+    steps: int
+
+    @property
+    def runs(self) -> int:
+        """Number of runs."""
+        return math.prod(self.common.shape)
+
+    def summary(self) -> str:
+        """One line: runs, steps, chunks, the memory bound."""
+        c = self.common
+        return (f"{num(self.runs)} runs ({' x '.join(f'{n} {d}' for n, d in zip(c.shape, DIMS))}), "
+                f"{num(float(self.steps))} steps, {c.n_chunks} chunks of up to {c.chunks[0] * c.chunks[1]} runs "
+                f"(~{quantity(self.chunk_bytes, 'B')} per task)")
+
+
+def chunk_grid(M: int, S: int, chunk_size: int) -> tuple[int, int]:
+    """``(cm, cs)``: members and seeds per chunk (module docstring).
+
+    Parameters
+    ----------
+    M, S : int
+        Members and seeds.
+    chunk_size : int
+        Runs per chunk wanted.
+
+    Returns
+    -------
+    (int, int)
+
+    Examples
+    --------
+    >>> chunk_grid(30, 4, 16), chunk_grid(3, 100, 16)
+    ((4, 4), (1, 16))
+    """
+    cs = min(S, chunk_size)
+    return min(M, max(1, chunk_size // cs)), cs
+
+
+def chunk_memory(runs: int, steps: int, series: int, settling: bool) -> int:
+    """Memory estimate of one chunk in a worker, bytes (module docstring).
+
+    Parameters
+    ----------
+    runs, steps : int
+        Trajectories of the chunk and steps of each.
+    series : int
+        Recorded series (``y`` for the settling time, the PES with ``keep_series``).
+    settling : bool
+        Whether the settling time is computed.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> chunk_memory(256, 10_000, 0, False) == 1 << 20
+    True
+    >>> chunk_memory(64, 1000, 1, True)
+    2152272
+    """
+    padded = _LANES * math.ceil(runs / _LANES)
+    rec = 2 * 8 * padded * (steps + 1) * series
+    return int(_BASE_BYTES + rec + (8 * runs * steps if settling else 0))
+
+
+def _refuse(path: str, key: str, text: str) -> DesignFileError:
+    return DesignFileError(path, [f"{path}: {key}: {text}"])
+
+
+def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
+    """``(chunk_bytes, store_bytes, steps)`` from the file alone; refuses an oversized chunk."""
+    camp, spec, ts = inp.campaign, inp.spec, inp.plant.ts
+    t = camp.table
+    M, S = camp.shape[:2]
+    cm, cs = chunk_grid(M, S, t.chunk_size)
+    T = cm * cs
+    n_points = math.prod(camp.shape[2:5])
+    steps, worst, why = 0, 0, ""
+    for nm in camp.scenarios:
+        s = spec.scenario(nm)
+        n = max(2, int(round((t.horizon if t.horizon is not None else s.duration) / ts)))
+        steps += n * M * S * n_points
+        settle = "settling_time" in t.metrics and s.kind in ("step", "seek", "initial")
+        series = int(settle) + int(t.keep_series)
+        b = chunk_memory(T, n, series, settle)
+        if b > worst:
+            worst, why = b, (f"scenario {nm!r}: {T} runs x {n} steps"
+                             + (", y recorded for settling_time" if settle else "")
+                             + (", the PES kept (keep_series)" if t.keep_series else ""))
+    limit = t.max_chunk_memory_mb * 1e6
+    if worst > limit:
+        raise _refuse(spec.path, "campaign.chunk_size",
+                      f"one chunk needs ~{quantity(worst, 'B')} in a worker ({why}); the limit is "
+                      f"campaign.max_chunk_memory_mb = {num(t.max_chunk_memory_mb)}: lower campaign.chunk_size or "
+                      "the horizon" + (", or drop settling_time from campaign.metrics" if "settle" in why else ""))
+    per_run = sum(1 if m == "stable" else 8 for m in t.metrics)
+    store = camp.runs * per_run
+    if t.keep_series:
+        store += camp.runs * 8 * max(2, int(round(t.horizon / ts)))
+    return worst, store, steps
+
+
+def _members(inp: CampaignInput) -> tuple[list, list, list]:
+    from ..project.build import family_members  # design-time only (python-control)
+
+    camp, spec = inp.campaign, inp.spec
+    names, plants, changes = [], [], []
+    fam = []
+    if camp.family is not None and camp.family.members:
+        fam = family_members(dataclasses.replace(spec, family=camp.family))
+    taken = {m.name for m in fam}
+    if camp.nominal:
+        nm = "nominal"
+        while nm in taken:
+            nm = f"{nm} (design model)"
+        names.append(nm)
+        plants.append(inp.plant)
+        changes.append({})
+    for m in fam:
+        if m.plant.n != inp.plant.n:
+            raise _refuse(spec.path, "campaign.family", f"member {m.name!r} has {m.plant.n} states; the design "
+                          f"model has {inp.plant.n} (a member must have the nominal plant's order)")
+        names.append(m.name)
+        plants.append(m.plant)
+        changes.append(dict(m.changes))
+    return names, plants, changes
+
+
+def _first_line(exc: BaseException) -> str:
+    s = str(exc).strip()
+    return s.splitlines()[0] if s else type(exc).__name__
+
+
+def _design_points(inp: CampaignInput, say: Callable[[str], None]) -> tuple[tuple, Any, tuple]:
+    """Every design point of the grid (C order over alpha, rho, phi), the simulated observer, the three axes."""
+    from .. import pipeline as P  # design-time only
+    from ..design.control_law import equivalent_feedback
+    from ..project.build import frequency_kwargs, hyperplane_kwargs, observer_kwargs, target_kwargs
+    from ..simulate import DvscController
+
+    spec, plant, camp, params = inp.spec, inp.plant, inp.campaign, inp.parameters
+    h = spec.hyperplane
+    omega = P.frequency_grid(plant.ts, **frequency_kwargs(spec.frequency))
+    say("designing the target filter and the observer")
+    try:
+        target = P.design_target(plant, omega=omega, **target_kwargs(spec.target))
+        observer = P.design_observer(plant, target, **observer_kwargs(spec.observer, plant.ts))
+    except (DvscError, np.linalg.LinAlgError) as exc:
+        raise _refuse(spec.path, "target", f"the target filter / observer cannot be designed: {_first_line(exc)}") \
+            from exc
+    alphas = camp.alpha if camp.alpha is not None else (params.alpha,)
+    phis = camp.phi if camp.phi is not None else (params.phi,)
+    qltr = h.method == "qltr"
+    if camp.rho is not None:
+        rhos: tuple = camp.rho
+    elif qltr and h.rho != "auto":
+        rhos = (h.rho[0],)
+    else:
+        rhos = (math.nan,)
+    switching = spec.dvsc.switching
+    points = []
+    for a in alphas:
+        say(f"designing the hyperplanes for alpha = {a:g}")
+        designs: dict[float, tuple[Any, str | None, float]] = {}
+        for r in rhos:
+            try:
+                if qltr and math.isnan(r):  # "as designed" with rho = "auto"
+                    au = h.auto
+                    res = P.auto_rho(plant, target, a, omega=omega, tolerance_db=au.tolerance_db, rho_min=au.rho_min,
+                                     rho_max=au.rho_max, refine=au.refine, lqr_method=h.lqr_method)
+                    if res.rho is None:
+                        raise DvscError(res.message)
+                    designs[r] = (res.design, None, float(res.rho))
+                else:
+                    kw = hyperplane_kwargs(h, [r] if qltr else None)
+                    (d,) = P.design_hyperplanes(plant, target.H, a, **kw)
+                    designs[r] = (d, None, float(r) if qltr else math.nan)
+            except (DvscError, np.linalg.LinAlgError, ValueError) as exc:
+                designs[r] = (None, f"the hyperplane cannot be designed: {_first_line(exc)}", float(r))
+        for r in rhos:
+            for p in phis:
+                d, err, drho = designs[r]
+                ctrl = F = None
+                if d is not None:
+                    try:
+                        given = dict(spec.dvsc.given)
+                        if camp.alpha is not None:
+                            given["alpha"] = a
+                        if camp.phi is not None:
+                            given["phi"] = p
+                        prm = params if (camp.alpha is None and camp.phi is None) else P.dvsc_parameters(**given)
+                        G = np.ravel(np.asarray(d.G, float))
+                        ctrl = DvscController(plant.A, plant.B[:, 0], G, prm.K, prm.phi, switching)
+                        F = np.ravel(equivalent_feedback(plant.A, plant.B, G, prm.alpha))
+                    except (DvscError, np.linalg.LinAlgError, ValueError) as exc:
+                        ctrl, F, err = None, None, f"the DVSC quantities cannot be solved: {_first_line(exc)}"
+                points.append(DesignPoint(float(a), float(r), float(p), drho, ctrl, F, err))
+    return tuple(points), observer, (tuple(map(float, alphas)), tuple(map(float, rhos)), tuple(map(float, phis)))
+
+
+def _linear_stability(points: tuple, members: list, observer: Any, feedforward: bool) -> np.ndarray:
+    """``(designs, members)``: spectral radius of the loop inside the boundary layer below 1."""
+    from ..pipeline.family import inside_layer_loop  # design-time only (python-control)
+
+    out = np.zeros((len(points), len(members)), bool)
+    for i, d in enumerate(points):
+        if not d.ok:
+            continue
+        for j, m in enumerate(members):
+            Acl, _ = inside_layer_loop(m, d.F, observer, feedforward)
+            out[i, j] = bool(np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0)
+    return out
+
+
+def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
+                  say: Callable[[str], None] | None = None) -> CampaignPlan:
+    """Plan a campaign (module docstring): estimates first, then members, designs and scenarios.
+
+    Parameters
+    ----------
+    inp : CampaignInput
+        :func:`dvsc.campaign.load.load_campaign`.
+    key : str
+        The campaign's identity.
+    store, markers : str
+        Paths of the store and of the markers' folder (as the workers see them).
+    say : callable, optional
+        Progress messages.
+
+    Returns
+    -------
+    CampaignPlan
+
+    Raises
+    ------
+    DesignFileError
+        A chunk over the memory limit (with the estimate), a member of another order,
+        a target filter or observer that cannot be designed, a disturbance a campaign
+        cannot simulate.
+    """
+    from ..simulate import Plant
+
+    say = say or (lambda s: None)
+    spec, camp, plant = inp.spec, inp.campaign, inp.plant
+    t = camp.table
+    chunk_bytes, store_bytes, steps = _estimates(inp)
+    names, members, changes = _members(inp)
+    try:
+        scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
+        act, sen = fixed_blocks(inp.servo, plant.ts)
+    except DvscError as exc:
+        raise _refuse(spec.path, "campaign.scenarios", _first_line(exc)) from exc
+    points, observer, (alphas, rhos, phis) = _design_points(inp, say)
+    feedforward = bool(spec.observer.feedforward)
+    stable = None if (act is not None or sen is not None) else _linear_stability(points, members, observer,
+                                                                                  feedforward)
+    cm, cs = chunk_grid(len(names), len(camp.seeds), t.chunk_size)
+    shape = (len(names), len(camp.seeds), len(alphas), len(rhos), len(phis), len(scen))
+    common = Common(key=key, store=store, markers=markers, shape=shape, chunks=(cm, cs), ts=plant.ts,
+                    scale=plant.position_scale, metrics=tuple(t.metrics), keep_series=bool(t.keep_series),
+                    metric_start=float(t.metric_start),
+                    plants=tuple(Plant(m.A, m.B[:, 0], m.C[0], dt=m.ts) for m in members),
+                    observer=observer.observer, designs=points, linear_stable=stable, scenarios=scen,
+                    seeds=tuple(camp.seeds), base_seed=int(t.seed), feedforward=feedforward,
+                    actuator_block=act, sensor_block=sen)
+    coords = {"member": list(names), "seed": list(camp.seeds), "alpha": list(alphas), "rho": list(rhos), "phi": list(phis),
+              "scenario": [s.name for s in scen]}
+    u_in = spec.plant.input_unit or "input units"
+    units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
+             "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
+    return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps)
+
+
+def scenario_of_chunk(common: Common, cid: int) -> RunScenario:
+    """The scenario of chunk ``cid``.
+
+    Parameters
+    ----------
+    common : Common
+    cid : int
+
+    Returns
+    -------
+    RunScenario
+    """
+    return common.scenarios[common.region(cid)[5].start]
