@@ -24,8 +24,10 @@ set before numpy is imported): OpenBLAS's thread pool made one update 5x
 slower on 2 shared cores.
 
 The last line printed is one JSON object: ``median_ms``, ``p90_ms``,
-``max_ms``, ``median_cpu_ms``, ``p90_cpu_ms``, ``budget_ms``, ``within_budget``
-(p90 wall time below the budget), ``parts_median_ms``, ``slow_part_s``, ``updates``.
+``max_ms``, ``median_cpu_ms``, ``p90_cpu_ms``, ``budget_ms``, ``within_budget_wall`` /
+``within_budget_cpu`` (p90 below the budget), ``load_average`` (the machine's 1-minute load when
+the run ended: wall times on 2 shared cores grow with it, CPU times much less), ``parts_median_ms``,
+``slow_part_s``, ``updates``.
 """
 
 from __future__ import annotations
@@ -112,7 +114,9 @@ def main() -> None:
         "median_ms": round(float(np.median(ms)), 1), "p90_ms": round(float(np.percentile(ms, 90)), 1),
         "max_ms": round(float(ms.max()), 1), "median_cpu_ms": round(float(np.median(cpu)), 1),
         "p90_cpu_ms": round(float(np.percentile(cpu, 90)), 1), "budget_ms": BUDGET_MS,
-        "within_budget": bool(np.percentile(ms, 90) < BUDGET_MS),
+        "within_budget_wall": bool(np.percentile(ms, 90) < BUDGET_MS),
+        "within_budget_cpu": bool(np.percentile(cpu, 90) < BUDGET_MS),
+        "load_average": round(os.getloadavg()[0], 2),
         "parts_median_ms": {k: round(v, 1) for k, v in med.items()}, "slow_part_s": round(slow_s, 2),
         "load_s": round(load_s, 2), "first_design_s": round(warm_s, 2)}))
 

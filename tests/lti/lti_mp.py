@@ -133,10 +133,10 @@ def _kron_solve(Ac, Res, discrete):
     return out
 
 
-def riccati_newton_mp(A, B, Q, R, X0, *, discrete, N=None, steps=4):
+def riccati_newton_mp(A, B, Q, R, X0, *, discrete, N=None, steps=3):
     """The exact stabilizing solution near X0 by Newton's method at DPS digits: (X*, K*) as floats.
 
-    Newton converges quadratically from a start accurate to ~1e-12, so 4 steps reach 50 digits; the
+    Newton converges quadratically from a start accurate to ~1e-15, so 3 steps reach 50 digits; the
     result is rounded to double only at the end.
     """
     n, m = B.shape

@@ -17,7 +17,7 @@ from lti_models import continuous_models
 from lti_mp import to_mp, to_np
 
 from dvsc.errors import NumericalError
-from dvsc.lti import AccuracyWarning, c2d, c2d_delay, expm1_scaled, expm_scaled, van_loan
+from dvsc.lti import AccuracyWarning, c2d, c2d_delay, expm1_scaled, expm_scaled, tf2ss, van_loan
 from dvsc.lti.expm import ACCURACY
 
 #: The accuracy c2d promises when it does not warn (dvsc.lti.expm.ACCURACY).
@@ -144,8 +144,10 @@ def test_thesis_models_are_not_flagged(name):
         lambda: c2d([[1e200]], [[1.0]], 1e200),
         lambda: van_loan([[700.0]], None, [[1.0]], 1.0),
         lambda: c2d_delay([[800.0]], [[1.0]], 1.0, 0.5),
+        lambda: tf2ss([1.0], [1e-320, 1.0, 2.0]),
     ],
-    ids=["c2d-1e300", "expm-1000", "expm1-800", "c2d-At-overflow", "van_loan-overflow", "c2d_delay-overflow"],
+    ids=["c2d-1e300", "expm-1000", "expm1-800", "c2d-At-overflow", "van_loan-overflow", "c2d_delay-overflow",
+         "tf2ss-tiny-leading-coefficient"],
 )
 def test_overflow_raises_numerical_error(call):
     with pytest.raises(NumericalError, match="not finite"):

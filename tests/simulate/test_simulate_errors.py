@@ -74,7 +74,7 @@ CASES = [
     ("text G", lambda: DvscController(A, B, ["1", "2"], K, PHI), InputError, "controller G"),
     ("text setpoint", lambda: _run(setpoint="1", loop="error"), InputError, "setpoint"),
     ("text n_steps", lambda: _run(n_steps="10"), InputError, "n_steps"),
-    ("float n_steps", lambda: _run(n_steps=10.0), InputError, "n_steps"),
+    ("fractional n_steps", lambda: _run(n_steps=10.5), InputError, "n_steps"),
     ("bool n_steps", lambda: _run(n_steps=True), InputError, "n_steps"),
     ("text x0", lambda: _run(x0=["a", "b"]), InputError, "x0"),
     ("complex setpoint", lambda: _run(setpoint=1 + 2j, loop="error"), InputError, "setpoint"),

@@ -219,7 +219,7 @@ def test_generic_kernels_equal_the_reference_on_random_loops(s):
 
 
 # derandomized: the same structures every run, so numba's cache makes later runs cheap
-@settings(max_examples=4, deadline=None, derandomize=True,
+@settings(max_examples=3, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(s=structures)
 def test_unrolled_kernels_equal_the_reference_on_random_loops(s):

@@ -6,7 +6,7 @@ import tomllib
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from dvsc import pipeline as P
 from dvsc._format import num
@@ -22,7 +22,7 @@ from dvsc.tune.session import TuneSession, tune_slow, tune_update
 from dvsc.tune.settings import TuneSettings
 from dvsc.tune.tomlout import toml_text
 
-from tune_helpers import CHAPTER5, NOISY, expected_readout, library_design
+from tune_helpers import CHAPTER5, NOISY, SERVO, expected_readout, library_design
 
 #: A PID that is stable on the noisy servo (1/s^2 at 1 ms), as a drive engineer's baseline.
 BASELINE = dict(kp=20.0, ki=0.0, kd=2.0, ts=1e-3, tau=2e-3)
@@ -243,6 +243,7 @@ _value = st.recursive(_scalar, lambda inner: st.lists(inner, max_size=4), max_le
 @settings(max_examples=50, deadline=None)
 @given(st.dictionaries(_key, st.one_of(st.dictionaries(_key, _value, max_size=4), st.lists(
     st.dictionaries(_key, _value, min_size=1, max_size=3), min_size=1, max_size=3)), max_size=4))
+@example({"0\n": {"a\n": 1.0}, "b": [{"0": []}]})  # a key ending in a newline is quoted, not bare
 def test_toml_writer_round_trips_bit_for_bit(doc):
     text = toml_text(doc)
     back = tomllib.loads(text)
@@ -289,3 +290,22 @@ def test_disturbance_models_given_in_python(noisy):
     assert s.pes_source == "given" and v.pes.three_sigma > 0
     assert v.pes.analysis.rms_rro > 0 and {sh.name for sh in v.pes.analysis.shares} == {"sensor noise", "RRO"}
     assert dict(v.readout())["3-sigma PES"].endswith("(disturbances of 'given')")
+
+
+def test_servo_sections_are_the_panels_and_match_dvsc_design():
+    """[[disturbances]], [pes], [baseline] and [[blocks]] of a file: the numbers `dvsc design` reports (issue 10)."""
+    s = TuneSession.load(SERVO)
+    assert s.pes_source == "[[disturbances]]" and s.baseline is not None and len(s.input_blocks) == 1
+    v = tune_update(s, s.initial_settings())
+    assert v.error is None and not v.implemented_is_design  # the notch is part of the implemented controller
+    run = design_file(SERVO, family=False)
+    ro = dict(v.readout())
+    dv, bl = run.servo.nominal["DVSC"], run.servo.nominal["PID"]
+    where = "implemented loop (nominal, observer none)"
+    assert ro[f"{where}: phase margin"].startswith(f"{dv.phase_margin_deg:.1f} deg")
+    assert ro[f"{where}: gain margin"].startswith(f"{dv.gain_margin_db:.1f} dB")
+    assert v.pes.three_sigma == pytest.approx(dv.three_sigma, rel=1e-9)
+    assert ro["3-sigma PES"].startswith(f"{num(dv.three_sigma)} = {num(dv.three_sigma_percent)} % of track pitch")
+    assert v.baseline_pes.three_sigma == pytest.approx(bl.three_sigma, rel=1e-9)
+    assert ro["baseline: phase margin"].startswith(f"{bl.phase_margin_deg:.1f} deg")
+    assert any("without the fixed [[blocks]]" in n for n in v.notes)

@@ -13,6 +13,7 @@ from dvsc.project.build import frequency_kwargs, target_kwargs
 ROOT = Path(__file__).resolve().parents[2]
 CHAPTER5 = ROOT / "examples" / "chapter5.toml"
 NOISY = Path(__file__).resolve().parent / "noisy_servo.toml"
+SERVO = Path(__file__).resolve().parent / "servo_sections.toml"
 
 
 def library_design(check, *, alpha: float, rho: float, q_scale: float = 1.0):

@@ -34,13 +34,14 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .._format import num, quantity
+from .._format import num
 from .._result import Result
 from ..errors import DesignFileError, DvscError
 from .load import CampaignInput
 from .scenarios import RunScenario, fixed_blocks, run_scenarios
 
-__all__ = ["DIMS", "DesignPoint", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid"]
+__all__ = ["DIMS", "DesignPoint", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid",
+           "megabytes", "scenario_of_chunk"]
 
 #: The axes of the store, in order.
 DIMS = ("member", "seed", "alpha", "rho", "phi", "scenario")
@@ -192,6 +193,8 @@ class CampaignPlan(Result):
         Size of the result store (uncompressed).
     steps : int
         Simulated steps of the whole campaign.
+    warnings : tuple of str
+        What the reader of the results should know (e.g. members of different sparsity).
 
     Examples
     --------
@@ -208,6 +211,7 @@ class CampaignPlan(Result):
     chunk_bytes: int
     store_bytes: int
     steps: int
+    warnings: tuple = ()
 
     @property
     def runs(self) -> int:
@@ -219,7 +223,7 @@ class CampaignPlan(Result):
         c = self.common
         return (f"{num(self.runs)} runs ({' x '.join(f'{n} {d}' for n, d in zip(c.shape, DIMS))}), "
                 f"{num(float(self.steps))} steps, {c.n_chunks} chunks of up to {c.chunks[0] * c.chunks[1]} runs "
-                f"(~{quantity(self.chunk_bytes, 'B')} per task)")
+                f"(~{megabytes(self.chunk_bytes)} per task)")
 
 
 def chunk_grid(M: int, S: int, chunk_size: int) -> tuple[int, int]:
@@ -273,6 +277,17 @@ def chunk_memory(runs: int, steps: int, series: int, settling: bool) -> int:
     return int(_BASE_BYTES + rec + (8 * runs * steps if settling else 0))
 
 
+def megabytes(n: float) -> str:
+    """A size in bytes as megabytes, ``"2.15 MB"`` (:func:`dvsc._format.num`).
+
+    Examples
+    --------
+    >>> megabytes(2152272), megabytes(3.2e10)
+    ('2.15 MB', '3.2e4 MB')
+    """
+    return f"{num(n / 1e6)} MB"
+
+
 def _refuse(path: str, key: str, text: str) -> DesignFileError:
     return DesignFileError(path, [f"{path}: {key}: {text}"])
 
@@ -300,7 +315,7 @@ def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
     limit = t.max_chunk_memory_mb * 1e6
     if worst > limit:
         raise _refuse(spec.path, "campaign.chunk_size",
-                      f"one chunk needs ~{quantity(worst, 'B')} in a worker ({why}); the limit is "
+                      f"one chunk needs ~{megabytes(worst)} in a worker ({why}); the limit is "
                       f"campaign.max_chunk_memory_mb = {num(t.max_chunk_memory_mb)}: lower campaign.chunk_size or "
                       "the horizon" + (", or drop settling_time from campaign.metrics" if "settle" in why else ""))
     per_run = sum(1 if m == "stable" else 8 for m in t.metrics)
@@ -422,8 +437,18 @@ def _linear_stability(points: tuple, members: list, observer: Any, feedforward: 
     return out
 
 
+def _pattern_warning(members: list) -> list[str]:
+    """Members whose matrices have zeros in other places than the others' (see the module docstring)."""
+    pats = {(tuple(map(tuple, m.A != 0)), tuple(np.ravel(m.B != 0)), tuple(np.ravel(m.C != 0))) for m in members}
+    if len(pats) == 1:
+        return []
+    return [f"the members' matrices have {len(pats)} different patterns of zeros: the compiled kernel of a chunk "
+            "depends on the zeros of its members, so a run's last bits may change with the chunking (fused "
+            "multiply-adds); the results are still deterministic for this campaign file"]
+
+
 def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
-                  say: Callable[[str], None] | None = None) -> CampaignPlan:
+                  say: Callable[[str], None] | None = None, free_bytes: int | None = None) -> CampaignPlan:
     """Plan a campaign (module docstring): estimates first, then members, designs and scenarios.
 
     Parameters
@@ -436,6 +461,8 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
         Paths of the store and of the markers' folder (as the workers see them).
     say : callable, optional
         Progress messages.
+    free_bytes : int, optional
+        Free space where the store goes: a larger store is refused (with the estimate).
 
     Returns
     -------
@@ -454,6 +481,9 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     spec, camp, plant = inp.spec, inp.campaign, inp.plant
     t = camp.table
     chunk_bytes, store_bytes, steps = _estimates(inp)
+    if free_bytes is not None and store_bytes > free_bytes:
+        raise _refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
+                      f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
     names, members, changes = _members(inp)
     try:
         scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
@@ -478,7 +508,8 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     u_in = spec.plant.input_unit or "input units"
     units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
              "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
-    return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps)
+    return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps,
+                        tuple(_pattern_warning(members)))
 
 
 def scenario_of_chunk(common: Common, cid: int) -> RunScenario:

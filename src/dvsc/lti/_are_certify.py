@@ -238,72 +238,82 @@ def _eigen_condition(T: np.ndarray, j: int) -> float:
     return c if np.isfinite(c) else float("inf")
 
 
+def _why(s: Scaled, discrete: bool, dual: bool) -> str:
+    why = checks.diagnose(s.A, s.B, s.Q, s.R, s.N, discrete=discrete, dual=dual)
+    return f"; {why}" if why else ""
+
+
+def _kind(discrete: bool) -> tuple[str, str]:
+    return ("discrete", "unit circle") if discrete else ("continuous", "imaginary axis")
+
+
+def _check_contraction(s: Scaled, con: Contraction, kappa: float, pole: complex, margin: float,
+                       *, discrete: bool, dual: bool) -> None:
+    if con.q <= CONTRACTION_MAX:
+        return
+    kind, where = _kind(discrete)
+    cause = (
+        _floor_hint(kappa)[2:] if kappa * EPS >= 1
+        else "so the linearised equation is singular there: closed-loop poles on the boundary"
+    )
+    raise RiccatiError(
+        f"no stabilizing solution of the {kind} Riccati equation can be certified: Newton's method "
+        f"does not contract at the computed solution (a-posteriori factor {con.q:.2g} > {CONTRACTION_MAX}; "
+        f"closed-loop pole {pole:.6g} is {margin:.2g} from the {where}); {cause}" + _why(s, discrete, dual)
+    )
+
+
+def _check_poles(s: Scaled, cand: Candidate, con: Contraction, poles: np.ndarray, marg: np.ndarray,
+                 cond: float, *, discrete: bool, dual: bool) -> float:
+    """The poles nearest the boundary are farther from it than from the exact ones; the largest such gap."""
+    idx = np.argsort(marg)[:CERTIFY_POLES]
+    dAc = _closed_loop_change(s, cand, con, discrete)
+    unc = np.array([dAc * _eigen_condition(cand.op.Tc, int(j)) for j in idx])
+    bad = np.flatnonzero(~(marg[idx] > unc))
+    if not bad.size:
+        return float(np.max(unc))
+    beta = _boundary_distance(cand.op, discrete)  # multiple / defective poles: the stability radius
+    if beta > dAc:
+        return float(np.max(np.minimum(unc, dAc)))
+    j = int(idx[bad[0]])
+    kind, where = _kind(discrete)
+    raise RiccatiError(
+        f"no stabilizing solution of the {kind} Riccati equation can be certified: the closed-loop "
+        f"pole {complex(poles[j]):.6g} is {marg[j]:.2g} from the {where}, within the uncertainty "
+        f"{unc[bad[0]]:.2g} of the computed solution (distance of the closed loop to the boundary "
+        f"{beta:.2g} <= {dAc:.2g}; condition number of X: {cond:.2g})" + _why(s, discrete, dual)
+    )
+
+
 def certify(s: Scaled, cand: Candidate, *, discrete: bool, tol: float, lq: bool, dual: bool) -> Checked:
     """Raise :class:`RiccatiError` unless ``cand`` is a certified stabilizing solution within ``tol``."""
-    ev = cand.ev
-    kind = "discrete" if discrete else "continuous"
-    where = "unit circle" if discrete else "imaginary axis"
-    op = cand.op
-    if op is None:
-        raise RiccatiError(f"the closed loop of the {kind} Riccati solution could not be factored (Schur)")
-    poles = np.diag(op.Tc)  # the order _eigen_condition indexes
+    if cand.op is None:
+        raise RiccatiError(f"the closed loop of the {_kind(discrete)[0]} Riccati solution could not be factored")
+    poles = np.diag(cand.op.Tc)  # the order _eigen_condition indexes
     marg = _margins(poles, discrete)
     k = int(np.argmin(marg))
     if not np.all(np.isfinite(cand.X)) or not marg[k] > 0:
-        why = checks.diagnose(s.A, s.B, s.Q, s.R, s.N, discrete=discrete, dual=dual)
         raise RiccatiError(
             "the Riccati solution is not stabilizing: closed-loop pole "
-            f"{complex(poles[k]):.6g} ({'|z| >= 1' if discrete else 'Re(s) >= 0'})" + (f"; {why}" if why else "")
+            f"{complex(poles[k]):.6g} ({'|z| >= 1' if discrete else 'Re(s) >= 0'})" + _why(s, discrete, dual)
         )
-    _check_gain_matrix(ev.G, discrete=discrete, lq=lq)
+    _check_gain_matrix(cand.ev.G, discrete=discrete, lq=lq)
     con = _contraction(s, cand, discrete)
-    q, inv = con.q, con.inv
     nX = float(np.linalg.norm(cand.X))
-    _, data = condition(s, cand, discrete, inv=inv)
-    cond = inv * data / nX if nX > 0 else (0.0 if inv * data == 0 else np.inf)
-    kappa = (cand.op.norm() if cand.op is not None else np.inf) * inv
+    _, data = condition(s, cand, discrete, inv=con.inv)
+    cond = con.inv * data / nX if nX > 0 else (0.0 if con.inv * data == 0 else np.inf)
+    kappa = cand.op.norm() * con.inv
     if not cand.ev.rel <= tol:
         raise RiccatiError(
             f"the Riccati solution's relative residual is {cand.ev.rel:.3g} after {cand.steps} Newton "
             f"step(s) (first solve by {cand.method}: {cand.rel0:.3g}); the tolerance is {tol:.3g}"
             + _floor_hint(kappa)
         )
-    if not q <= CONTRACTION_MAX:
-        why = checks.diagnose(s.A, s.B, s.Q, s.R, s.N, discrete=discrete, dual=dual)
-        cause = (
-            _floor_hint(kappa)[2:]
-            if kappa * EPS >= 1
-            else "so the linearised equation is singular there: closed-loop poles on the boundary"
-        )
-        raise RiccatiError(
-            f"no stabilizing solution of the {kind} Riccati equation can be certified: Newton's method "
-            f"does not contract at the computed solution (a-posteriori factor {q:.2g} > {CONTRACTION_MAX}; "
-            f"closed-loop pole {complex(poles[k]):.6g} is {marg[k]:.2g} from the {where}); {cause}"
-            + (f"; {why}" if why else "")
-        )
-    idx = np.argsort(marg)[:CERTIFY_POLES]
-    dAc = _closed_loop_change(s, cand, con, discrete)
-    unc = np.array([dAc * _eigen_condition(op.Tc, int(j)) for j in idx])
-    bad = np.flatnonzero(~(marg[idx] > unc))
-    if bad.size:
-        beta = _boundary_distance(op, discrete)
-        if not beta > dAc:
-            j = int(idx[bad[0]])
-            why = checks.diagnose(s.A, s.B, s.Q, s.R, s.N, discrete=discrete, dual=dual)
-            raise RiccatiError(
-                f"no stabilizing solution of the {kind} Riccati equation can be certified: the closed-loop "
-                f"pole {complex(poles[j]):.6g} is {marg[j]:.2g} from the {where}, within the uncertainty "
-                f"{unc[bad[0]]:.2g} of the computed solution (distance of the closed loop to the boundary "
-                f"{beta:.2g} <= {dAc:.2g}; condition number of X: {cond:.2g})" + (f"; {why}" if why else "")
-            )
-        unc = np.minimum(unc, dAc)
+    _check_contraction(s, con, kappa, complex(poles[k]), float(marg[k]), discrete=discrete, dual=dual)
+    unc = _check_poles(s, cand, con, poles, marg, cond, discrete=discrete, dual=dual)
     return Checked(
-        condition=float(cond),
-        stability_margin=float(marg[k]),
-        uncertainty=float(np.max(unc)),
-        correction=con.dX,
-        inverse_norm=float(inv),
-        contraction=float(q),
+        condition=float(cond), stability_margin=float(marg[k]), uncertainty=unc, correction=con.dX,
+        inverse_norm=float(con.inv), contraction=float(con.q),
     )
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg.blas import ztrsv
 from scipy.linalg.lapack import dtrsyl, ztrsyl
 
 from .._tol import TINY
@@ -124,19 +125,22 @@ class LyapunovOperator:
         if n <= KRON_MAX:
             return self._stein_kron(Ct, adjoint=adjoint)
         T = self.T
-        Th = T.conj().T
+        Th = np.asfortranarray(T.conj().T)
+        Tf = np.asfortranarray(T)
         eye = np.eye(n)
         Y = np.zeros((n, n), dtype=complex)
+        # BLAS ztrsv directly: the solves are n x n triangular, one per column, and the wrapper of
+        # scipy.linalg.solve_triangular costs ~10x the solve itself at these sizes (measured)
         if not adjoint:
             # column j of T^H Y T - Y = C:  (T_jj T^H - I) y_j = c_j - T^H (Y[:, :j] T[:j, j])
             for j in range(n):
-                rhs = Ct[:, j] - Th @ (Y[:, :j] @ T[:j, j]) if j else Ct[:, j]
-                Y[:, j] = sla.solve_triangular(T[j, j] * Th - eye, rhs, lower=True, check_finite=False)
+                rhs = Ct[:, j] - Th @ (Y[:, :j] @ T[:j, j]) if j else Ct[:, j].copy()
+                Y[:, j] = ztrsv(np.asfortranarray(T[j, j] * Th - eye), rhs, lower=1)
         else:
             # column j of T Y T^H - Y = C:  (conj(T_jj) T - I) y_j = c_j - T (Y[:, j+1:] conj(T[j, j+1:]))
             for j in range(n - 1, -1, -1):
-                rhs = Ct[:, j] - T @ (Y[:, j + 1:] @ np.conj(T[j, j + 1:])) if j < n - 1 else Ct[:, j]
-                Y[:, j] = sla.solve_triangular(np.conj(T[j, j]) * T - eye, rhs, lower=False, check_finite=False)
+                rhs = Ct[:, j] - T @ (Y[:, j + 1:] @ np.conj(T[j, j + 1:])) if j < n - 1 else Ct[:, j].copy()
+                Y[:, j] = ztrsv(np.asfortranarray(np.conj(T[j, j]) * Tf - eye), rhs, lower=0)
         return Y
 
     def _stein_kron(self, Ct: np.ndarray, *, adjoint: bool) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 
 from .._validate import as_vector, reject_text
 from ..errors import DimensionError, InputError
+from ._common import check_finite
 
 __all__ = ["tf2ss"]
 
@@ -61,6 +62,8 @@ def tf2ss(num: Any, den: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     DimensionError
         ``num`` or ``den`` given as a column or a matrix (several outputs):
         this ``tf2ss`` is single-input single-output.
+    NumericalError
+        Normalising by a tiny leading coefficient of ``den`` overflowed.
 
     Examples
     --------
@@ -86,16 +89,20 @@ def tf2ss(num: Any, den: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
             "transfer function (deg num <= deg den)"
         )
     lead = den[0]
-    den = den / lead
-    num = num / lead
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below
+        den = den / lead
+        num = num / lead
     num = np.concatenate([np.zeros(den.size - num.size), num])
     D = np.array([[num[0]]])
     if n == 0:
+        check_finite("tf2ss: the static gain", D)
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), D
     A = np.zeros((n, n))
     A[0, :] = -den[1:] + 0.0  # "+ 0.0" turns -0.0 into 0.0
     A[1:, :-1] = np.eye(n - 1)
     B = np.zeros((n, 1))
     B[0, 0] = 1.0
-    C = (num[1:] - num[0] * den[1:]).reshape(1, n)
+    with np.errstate(over="ignore", invalid="ignore"):  # reported just below
+        C = (num[1:] - num[0] * den[1:]).reshape(1, n)
+    check_finite("tf2ss: the realisation (normalising by the leading coefficient of den overflowed)", A, C, D)
     return A, B, C, D

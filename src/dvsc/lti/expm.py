@@ -44,6 +44,10 @@ __all__ = ["expm_scaled", "expm1_scaled", "Expm1", "expm1_bounded", "ACCURACY", 
 #: ``THETA^19 / 20! < 2e-30`` relative, below the double-double round-off.
 DEGREE = 18
 THETA = 0.25
+#: Round-off of the Horner evaluation of phi1, in units of one matrix product's gamma_{N+2}:
+#: step k's error is damped by the later factors X / (k + 1) with ||X|| <= THETA = 1/4, so the
+#: total is the last step's error plus a tail below it (2), plus the final product X phi (1).
+HORNER_STEPS = 3
 #: Accuracy these routines promise: a result whose estimated norm-wise relative
 #: error exceeds it comes with an AccuracyWarning (stricter than the project's
 #: dvsc._tol.ACCURACY_WARN = 1e-10, so an unwarned result is good to 1e-12).
@@ -108,7 +112,7 @@ def _double(Xs: np.ndarray, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     for k in range(DEGREE, 0, -1):  # phi1(X) = sum X^k / (k+1)!, Horner
         phi = eye + (Xs @ phi) / (k + 1)
     S = Xs @ phi
-    E = _gamma((DEGREE + 2) * (N + 2), EPS) * _taylor_abs(np.abs(Xs)) + _truncation(Xs)
+    E = HORNER_STEPS * _gamma(N + 2, EPS) * _taylor_abs(np.abs(Xs)) + _truncation(Xs)
     gN = _gamma(N + 2, EPS)
     F = None  # e^X itself, once it is no longer close to I
     switched = False

@@ -24,7 +24,7 @@ from .._tol import EPS, RICCATI_RESIDUAL_MAX
 from .._validate import as_matrix, as_positive, as_system, check_AB, check_AC
 from ..errors import DimensionError, InputError
 from ._are_checks import check_hermitian
-from ._common import is_system
+from ._common import check_finite, is_system
 from .discretize import c2d, van_loan_block
 from .riccati import RiccatiSolution, _solve
 
@@ -255,6 +255,7 @@ def _dlqe(A, C, W, R, tol, **extra) -> DiscreteKalmanResult:
     M = M_s / T[:, None]
     Z_s = P_s - M_s @ (C_s @ P_s)
     Z = Z_s / T[:, None] / T[None, :]
+    check_finite("the filter gains", M, Z)
     return DiscreteKalmanResult(
         M=M, L=A @ M, P=P, Z=0.5 * (Z + Z.T), poles=sol.poles, **_filter_fields(sol), **extra
     )

@@ -40,6 +40,7 @@ from .._result import Result
 from .._tol import EIGENVALUE_REL, EPS, TINY
 from .._validate import as_matrix, as_positive, as_square, check_AB, reject_text
 from ..errors import DesignError, DimensionError, InputError, PlacementError
+from ._common import check_finite
 from .scaling import balance, state_scaling
 
 __all__ = ["PlacementResult", "place", "left_eigenvector", "match_poles"]
@@ -290,6 +291,7 @@ def place(A: Any, B: Any, poles: Any, *, tol: float = EIGENVALUE_REL) -> Placeme
             f"(relative error {best.err[k]:.3g} > tolerance {tolvec[k]:.3g}); "
             "the pair (A, B) is too weakly controllable for these poles"
         )
+    check_finite("the placement gain F", best.F_s)
     Acl = A_s - b_s @ best.F_s
     nA = max(np.linalg.norm(Acl, 2), TINY)
     bwd = max(float(np.linalg.svd(Acl - z * np.eye(n), compute_uv=False)[-1]) / nA for z in p)
@@ -387,6 +389,7 @@ def left_eigenvector(M: Any, lam: complex, *, B: Any | None = None, tol: float =
         )
     g = np.conj(U[:, -1]) / T  # g_s (M_s - lam I) = s_min v'
     g = g / np.linalg.norm(g)
+    check_finite("the left eigenvector", g)
     if not real:
         k = int(np.argmax(np.abs(g)))
         g = g * (abs(g[k]) / g[k])

@@ -44,7 +44,7 @@ from ..lti import dlqe, dlqr
 from ..models.disturbances import as_disturbances
 from .optimize_eval import ControllerScore, LoopEvaluator
 from .plant import SampledPlant
-from .rules_scale import absolute_rho, plant_scales
+from .rules_scale import absolute_rho, balance
 
 __all__ = ["LqgController", "lqg_controller", "LqgSearch", "lqg_search", "LQG_FORMS"]
 
@@ -61,7 +61,8 @@ class LqgController(Result):
         The controller (SISO).
     ts : float
     K : ndarray
-        LQR gain on the augmented state ``[x; noise states]``.
+        LQR gain on the augmented state ``[x_s; noise states]`` (``x_s`` the balanced plant
+        state of :func:`dvsc.pipeline.rules_scale.balance`).
     M, L : ndarray
         Kalman current-estimator and prediction gains (``L = A_z M``).
     form : str
@@ -202,9 +203,10 @@ def lqg_controller(plant: SampledPlant, disturbances: Any, *, rho_relative: floa
         raise InputError("give rho_relative= or rho=, not both or neither")
     if form not in LQG_FORMS:
         raise InputError(f"form must be one of {', '.join(LQG_FORMS)}; got {form!r}")
-    sc = plant_scales(plant)
+    bal = balance(plant)  # balanced state coordinates (rules_scale): the controller's I/O does not depend on them
+    sc = bal.scales
     rho_abs = absolute_rho(rho_relative, sc) if rho is None else as_positive(rho, "rho")
-    Az, Bz, Cz, Em, Gp, Rm, q, left = _augmented(plant, disturbances, output)
+    Az, Bz, Cz, Em, Gp, Rm, q, left = _augmented(bal.plant, disturbances, output)
     if not np.any(Gp):
         raise InputError("LQG: no random disturbance drives the plant or the noise states (no process noise)")
     if Rm <= 0:

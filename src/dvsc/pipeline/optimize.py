@@ -19,7 +19,11 @@ What is reused across the grid:
 * each target filter and its observer (with the integral action of
   :func:`dvsc.pipeline.rules.integral_action`) is designed once and reused
   for every hyperplane;
-* the disturbance models are sampled once (their discrete models are cached).
+* the disturbance models are sampled once (their discrete models are cached);
+* everything is designed in balanced state coordinates
+  (:func:`dvsc.pipeline.rules_scale.balance`), so no unit choice makes a
+  Riccati equation uncertifiable; the best design's ``G``/``F`` are mapped
+  back to the plant's coordinates.
 
 Every grid point gets its criterion (a Lyapunov solve per plant, ~4 ms on a
 32-state loop); margins are **screened lazily** in ascending criterion order
@@ -33,6 +37,7 @@ is scored as a candidate, so the result is never worse than it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
@@ -51,7 +56,7 @@ from .optimize_eval import DEFAULT_FLOORS, ControllerScore, LoopEvaluator
 from .optimize_result import PesSearchResult, SearchPoint
 from .plant import SampledPlant
 from .rules import DEFAULT_INTEGRATOR_RATIO, auto_phi, integral_action
-from .rules_scale import plant_scales
+from .rules_scale import Balanced, balance
 from .scenarios import design_observer
 from .target import TargetDesign, design_target
 
@@ -124,8 +129,9 @@ class _Designs:
 
 
 class _Search:
-    def __init__(self, ev: LoopEvaluator, targets: list[_Target], designs: _Designs, opts: dict[str, Any]) -> None:
-        self.ev, self.targets, self.designs, self.opts = ev, targets, designs, opts
+    def __init__(self, ev: LoopEvaluator, targets: list[_Target], designs: _Designs, opts: dict[str, Any],
+                 model: SampledPlant) -> None:
+        self.ev, self.targets, self.designs, self.opts, self.model = ev, targets, designs, opts, model
         self.points: dict[tuple[int, float, float], SearchPoint] = {}
         self.controllers: dict[tuple[int, float, float], Any] = {}
         self.scores: dict[tuple[int, float, float], ControllerScore] = {}
@@ -135,9 +141,13 @@ class _Search:
         d = self.designs(a, r)
         if d is None:
             return None
-        p = self.ev.plant
-        return implemented_controller((p.A, p.B, p.C), d.G, K=1.0 - a, phi=1.0,
-                                      observer=self.targets[t].observer.observer, ts=p.ts, **self.opts)
+        p = self.model
+        try:
+            return implemented_controller((p.A, p.B, p.C), d.G, K=1.0 - a, phi=1.0,
+                                          observer=self.targets[t].observer.observer, ts=p.ts, **self.opts)
+        except (DvscError, ValueError) as exc:
+            self.designs.failed[(a, r)] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:200]}"
+            return None
 
     def point(self, key: tuple[int, float, float]) -> SearchPoint:
         if key in self.points:
@@ -184,8 +194,6 @@ class _Search:
 
 
 def _with(pt: SearchPoint, feasible: bool, reason: str | None) -> SearchPoint:
-    import dataclasses
-
     return dataclasses.replace(pt, feasible=bool(feasible), reason=reason)
 
 
@@ -296,10 +304,12 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         raise InputError(f"alphas must lie in (-1, 0) (eqs. 2.45-2.46: gamma > 0 and epsilon > 0); got {bad}")
     ev = LoopEvaluator(plant, disturbances, members, over=over, floors=floors, track_pitch=track_pitch,
                        output=output, input_blocks=loop_input_blocks, output_blocks=loop_output_blocks)
-    scales = plant_scales(plant)
-    tg = _targets(plant, ev.disturbances, q_scales, crossovers, targets, omega, integral, integrator_ratio)
-    search = _Search(ev, tg, _Designs(plant, scales.rho_unit),
-                     {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)})
+    bal = balance(plant)  # designs in balanced coordinates (rules_scale); the loops close around the plants as given
+    scales = bal.scales
+    given = None if targets is None else [_to_balanced(t, bal) for t in targets]
+    tg = _targets(bal.plant, ev.disturbances, q_scales, crossovers, given, omega, integral, integrator_ratio)
+    search = _Search(ev, tg, _Designs(bal.plant, scales.rho_unit),
+                     {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)}, bal.plant)
     grid = [(t, a, r) for t in range(len(tg)) for a in al for r in rs]
     for key in grid:
         search.point(key)
@@ -317,8 +327,8 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
     if best is not None:
         d = search.designs(best[1], best[2])
         try:
-            phi = auto_phi(plant, d.G, best[1], tg[best[0]].observer, ev.disturbances, input_blocks=input_blocks,
-                           output_blocks=output_blocks)
+            phi = auto_phi(bal.plant, d.G, best[1], tg[best[0]].observer, ev.disturbances,
+                           input_blocks=input_blocks, output_blocks=output_blocks)
         except DvscError:
             phi = None
     lq = ()
@@ -326,5 +336,11 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         qs = [t.q_scale for t in tg if t.q_scale is not None] or [1.0]
         lq = tuple(lqg_search(ev, ev.disturbances, lqg_rhos, form=f, q_scales=qs) for f in ("prediction", "current"))
     base = None if baseline is None else ev.score(baseline, getattr(baseline, "name", "baseline"), exact=True)
-    return PesSearchResult.build(search, grid, al, rs, tg, best, seed_key, seed_score, phi, lq, base, ev, scales,
+    return PesSearchResult.build(search, grid, al, rs, tg, best, seed_key, seed_score, phi, lq, base, ev, bal,
                                  time.process_time() - t0)
+
+
+def _to_balanced(t: TargetDesign, bal: Balanced) -> TargetDesign:
+    k = 1.0 / bal.T
+    return dataclasses.replace(t, H=t.H * k[:, None], M=np.asarray(t.M) * k[:, None],
+                               P=np.asarray(t.P) * k[:, None] * k[None, :], G=t.G * k[:, None])

@@ -125,7 +125,9 @@ class PesSearchResult(Result):
     cpu_seconds : float
     message : str
     best_design : dict
-        ``G``, ``F``, ``target``, ``observer``, ``controller`` of the choice (not in ``to_dict``).
+        The choice (not in ``to_dict``): ``G``, ``F`` in the plant's coordinates; ``controller``
+        (the implemented DVSC controller, its model in balanced coordinates: the same loop);
+        ``hyperplane_balanced``, ``target_balanced``, ``observer_balanced``, ``state_scaling``.
 
     Examples
     --------
@@ -212,7 +214,7 @@ class PesSearchResult(Result):
 
     @classmethod
     def build(cls, search: Any, grid: list, alphas: list, rhos: list, targets: list, best: Any, seed_key: Any,
-              seed_score: Any, phi: Any, lqg: tuple, baseline: Any, ev: Any, scales: Any, cpu: float
+              seed_score: Any, phi: Any, lqg: tuple, baseline: Any, ev: Any, bal: Any, cpu: float
               ) -> "PesSearchResult":
         """Assemble from the search state (:func:`dvsc.pipeline.optimize.pes_search`)."""
         nt, na, nr = len(targets), len(alphas), len(rhos)
@@ -230,7 +232,8 @@ class PesSearchResult(Result):
         if best is not None:
             d = search.designs(best[1], best[2])
             tg = search.targets[best[0]]
-            design = {"G": d.G, "F": d.F, "hyperplane": d, "target": tg.target, "observer": tg.observer,
+            design = {"G": bal.row_to_original(d.G), "F": bal.row_to_original(d.F), "hyperplane_balanced": d,
+                      "state_scaling": bal.T, "target_balanced": tg.target, "observer_balanced": tg.observer,
                       "controller": search.controllers[best]}
         pitch = ev.track_pitch
         if bp is None:
@@ -251,5 +254,5 @@ class PesSearchResult(Result):
         screened = sum(1 for p in pts if p.feasible is not None)
         return cls(np.asarray(alphas), np.asarray(rhos), tuple(t.label for t in targets), crit, feas, pts, bp, bs,
                    phi, None if seed_key is None else search.points[seed_key], seed_score, tuple(lqg), baseline,
-                   ev.over, ev.floors, pitch, scales.rho_unit, len(pts), len(search.designs.done), screened,
+                   ev.over, ev.floors, pitch, bal.scales.rho_unit, len(pts), len(search.designs.done), screened,
                    len(search.scores), float(cpu), msg, design)

@@ -165,7 +165,7 @@ def demo_family(**kw: Any) -> tuple[FamilyMember, ...]:
     return tuple(out)
 
 
-def demo_rhp_drive(*, output_scale: float = 1.0) -> DemoProblem:
+def demo_rhp_drive(*, output_scale: float = 1.0, input_scale: float = 1.0) -> DemoProblem:
     """A drive with a continuous right-half-plane zero at 4 kHz (module docstring).
 
     ``P(s) = g (1 - s/wz) / ((s^2 + 2 z_p w_p s + w_p^2)(s^2/w_r^2 + 2 z_r s/w_r + 1))``,
@@ -177,6 +177,8 @@ def demo_rhp_drive(*, output_scale: float = 1.0) -> DemoProblem:
     ----------
     output_scale : float
         Output unit change (disturbances and pitch follow).
+    input_scale : float
+        Input unit change (``u -> u / input_scale``; the force noise follows).
 
     Returns
     -------
@@ -193,9 +195,9 @@ def demo_rhp_drive(*, output_scale: float = 1.0) -> DemoProblem:
     >>> d.plant.n, d.plant.output_unit
     (5, 'um')
     """
-    c = float(output_scale)
+    c, b = float(output_scale), float(input_scale)
     wz, wp, zp, wr, zr = 2 * math.pi * 4000.0, 2 * math.pi * 60.0, 0.15, 2 * math.pi * 6500.0, 0.02
-    g = 2.5e7 * c
+    g = 2.5e7 * c * b
     # a cascade in physical states (a companion-form realization of this tf spans 1e-20..1e16 and no Riccati
     # solution of it can be certified): resonance r'' = wr^2 (u - r) - 2 zr wr r' with rho = r'/wr, then the
     # pivot q'' = g r - wp^2 q - 2 zp wp q', and y = q - q'/wz (the numerator 1 - s/wz)
@@ -204,9 +206,10 @@ def demo_rhp_drive(*, output_scale: float = 1.0) -> DemoProblem:
     B = np.array([[0.0], [wr], [0.0], [0.0]])
     C = np.array([[0.0, 0.0, 1.0, -1.0 / wz]])
     unit = "um" if c == 1.0 else f"um/{c:g}"
-    p = sample_plant(A, B, C, np.zeros((1, 1)), ts=40e-6, input_delay=0.3, output_unit=unit, input_unit="V",
+    p = sample_plant(A, B, C, np.zeros((1, 1)), ts=40e-6, input_delay=0.3, output_unit=unit,
+                     input_unit="V" if b == 1.0 else f"V*{b:g}",
                      state_names=("suspension r", "suspension r'/wr", "arm q", "arm q'"))
     w = 2 * math.pi * 800.0
     flutter = nrro(_low_pass(w), rms=0.002 * c, name="NRRO")
-    dist = (rro(90.0, [0.004 * c, 0.002 * c], name="RRO"), flutter, sensor_noise(5e-4 * c), force_noise(2e-4))
+    dist = (rro(90.0, [0.004 * c, 0.002 * c], name="RRO"), flutter, sensor_noise(5e-4 * c), force_noise(2e-4 / b))
     return DemoProblem(p, dist, 0.1 * c, (), "demo RHP-zero drive")

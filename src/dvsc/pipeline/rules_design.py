@@ -28,6 +28,7 @@ plant's scale, family-aware) and what a Python user calls on any plant:
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -39,6 +40,7 @@ from .._result import Result
 from .._validate import as_positive
 from ..design.implemented import implemented_controller, kalman_weights
 from ..errors import DesignError, InputError
+from ..simulate import Observer
 from .autorho import DEFAULT_TOLERANCE_DB, auto_rho
 from .diagnostics import plant_diagnostics
 from .family import FamilyMember, MarginFloors
@@ -46,8 +48,8 @@ from .hyperplanes import dvsc_parameters
 from .optimize_eval import DEFAULT_FLOORS, LoopEvaluator
 from .plant import SampledPlant
 from .rules import DEFAULT_INTEGRATOR_RATIO, auto_phi, integral_action, layer_check, sliding_statistics
-from .rules_scale import plant_scales
-from .scenarios import design_observer
+from .rules_scale import Balanced, balance
+from .scenarios import ObserverDesign, design_observer
 from .target import TargetDesign, design_target
 
 __all__ = ["ServoFloorConstraint", "RulesDesign", "auto_design", "DEFAULT_ALPHA", "DEFAULT_RHO_RANGE"]
@@ -74,6 +76,8 @@ class ServoFloorConstraint:
         Plants and floors (its ``over="worst"`` covers all of them).
     alpha : float
     observer : ObserverDesign or dvsc.simulate.Observer
+    model : SampledPlant, optional
+        The controller's model (default the evaluator's nominal plant; the rules pass the balanced one).
     input_blocks, output_blocks : sequence of FixedBlock
         The controller's blocks.
 
@@ -93,9 +97,10 @@ class ServoFloorConstraint:
     True
     """
 
-    def __init__(self, evaluator: LoopEvaluator, alpha: float, observer: Any, *, input_blocks: Sequence[Any] = (),
-                 output_blocks: Sequence[Any] = ()) -> None:
+    def __init__(self, evaluator: LoopEvaluator, alpha: float, observer: Any, *, model: SampledPlant | None = None,
+                 input_blocks: Sequence[Any] = (), output_blocks: Sequence[Any] = ()) -> None:
         self.ev, self.alpha = evaluator, float(alpha)
+        self.model = evaluator.plant if model is None else model
         self.observer = getattr(observer, "observer", observer)
         self.opts = {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)}
         self.calls = 0
@@ -104,7 +109,7 @@ class ServoFloorConstraint:
         from .optimize_eval import floor_reason
 
         self.calls += 1
-        p = self.ev.plant
+        p = self.model
         k = implemented_controller((p.A, p.B, p.C), design.G, K=1.0 - self.alpha, phi=1.0, observer=self.observer,
                                    ts=p.ts, **self.opts)
         for i in range(len(self.ev.plants)):
@@ -144,9 +149,14 @@ class RulesDesign(Result):
     observer : ObserverDesign
         The implemented observer (not in ``to_dict``).
     controller : ImplementedController
-        The DVSC controller inside the layer (not in ``to_dict``).
+        The DVSC controller inside the layer, track following: it sees ``y - r``
+        (``reference="error"``, Figures 4.3 / 5.6) (not in ``to_dict``).
     hyperplane : HyperplaneDesign
-        (not in ``to_dict``).
+        As designed, in the balanced coordinates ``x_s = x / state_scaling`` (not in ``to_dict``;
+        ``auto_rho.design`` is the same). ``G``, ``F``, ``target``, ``observer`` and
+        ``controller`` are in the plant's own coordinates.
+    state_scaling : ndarray
+        ``T`` of :func:`dvsc.pipeline.rules_scale.balance` (powers of two).
 
     Examples
     --------
@@ -176,6 +186,7 @@ class RulesDesign(Result):
     observer: Any = field(default=None, repr=False, metadata={"json": False})
     controller: Any = field(default=None, repr=False, metadata={"json": False})
     hyperplane: Any = field(default=None, repr=False, metadata={"json": False})
+    state_scaling: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def summary(self) -> str:
         """A few lines: the choices, the score and the warnings."""
@@ -195,6 +206,26 @@ def _target(plant: SampledPlant, disturbances: Any, target: Any, crossover: Any,
     if crossover is not None:
         return design_target(plant, method="crossover", crossover=crossover, G=w.G, Q=w.Q, R=R, omega=omega)
     return design_target(plant, G=w.G, Q=w.Q * as_positive(q_scale, "q_scale"), R=R, omega=omega)
+
+
+def _map_target(t: TargetDesign, k: np.ndarray) -> TargetDesign:
+    """The target filter in coordinates ``x' = k x`` (``k`` diagonal)."""
+    return dataclasses.replace(t, H=t.H * k[:, None], M=np.asarray(t.M) * k[:, None],
+                               P=np.asarray(t.P) * k[:, None] * k[None, :], G=t.G * k[:, None])
+
+
+def _map_observer(od: Any, plant: SampledPlant, bal: Balanced) -> Any:
+    """The observer designed on ``bal.plant`` as the same observer on ``plant`` (exact: powers of two)."""
+    o = od.observer
+    extra = o.m - plant.n
+    H = bal.column_to_original(o.H, extra)
+    if o.kind == "plant":
+        obs = Observer.plant(plant.A, plant.B, plant.C, H)
+    elif o.kind == "bias":
+        obs = Observer.bias(plant.A, plant.B, plant.C, H)
+    else:
+        raise InputError(f"observer kind {o.kind!r} is not supported by the rules (plant or bias)")
+    return ObserverDesign(obs, H, obs.poles, od.method)
 
 
 def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAULT_ALPHA,
@@ -267,32 +298,38 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
     (True, 4.0, 'bias')
     """
     dvsc_parameters(alpha=alpha, dt=plant.ts if dt is None else dt, phi=1.0)  # alpha in (-1, 0) first
-    tg = _target(plant, disturbances, target, crossover, q_scale, omega)
-    ia = integral_action(plant, tg, ratio=integrator_ratio) if integral else None
-    obs = ia.observer if ia is not None else design_observer(plant, tg)
+    bal = balance(plant)  # design in balanced coordinates (rules_scale); map back exactly at the end
+    pb = bal.plant
+    tg_b = _target(pb, disturbances, None if target is None else _map_target(target, 1.0 / bal.T), crossover,
+                   q_scale, omega)
+    ia_b = integral_action(pb, tg_b, ratio=integrator_ratio) if integral else None
+    obs_b = ia_b.observer if ia_b is not None else design_observer(pb, tg_b)
     ev = LoopEvaluator(plant, disturbances, members, over="worst", floors=floors, track_pitch=track_pitch)
     blocks = {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)}
-    cons = ServoFloorConstraint(ev, alpha, obs, **blocks)
-    sc = plant_scales(plant)
+    cons = ServoFloorConstraint(ev, alpha, obs_b, model=pb, **blocks)
     diag = plant_diagnostics(plant)
-    ar = auto_rho(plant, tg, alpha, omega=omega, tolerance_db=tolerance_db, rho_min=rho_range[0],
+    ar = auto_rho(pb, tg_b, alpha, omega=omega, tolerance_db=tolerance_db, rho_min=rho_range[0],
                   rho_max=rho_range[1], refine=refine, rule=rule, constraints=[cons], diagnostics=diag,
-                  rho_scale=sc.rho_unit)
+                  rho_scale=bal.scales.rho_unit)
     if ar.rho is None or ar.design is None:
         raise DesignError(f"auto-rho found no admissible design: {ar.message}")
     hd = ar.design
+    G, F = bal.row_to_original(hd.G), bal.row_to_original(hd.F)[None, :]
+    tg = _map_target(tg_b, bal.T)
+    obs = _map_observer(obs_b, plant, bal)
+    ia = None if ia_b is None else dataclasses.replace(ia_b, observer=obs)
     if phi is None:
-        pc = auto_phi(plant, hd.G, alpha, obs, disturbances, dt=dt, layer_sigmas=layer_sigmas,
+        pc = auto_phi(plant, G, alpha, obs, disturbances, dt=dt, layer_sigmas=layer_sigmas,
                       probability=probability, **blocks)
         params, chk, layer = pc.parameters, pc.check, pc
     else:
         params = dvsc_parameters(alpha=alpha, dt=plant.ts if dt is None else dt, phi=phi)
-        k1 = implemented_controller((plant.A, plant.B, plant.C), hd.G, K=params.K, phi=params.phi,
+        k1 = implemented_controller((plant.A, plant.B, plant.C), G, K=params.K, phi=params.phi,
                                     observer=obs.observer, ts=plant.ts, **blocks)
         st = sliding_statistics(ev.loop(k1, 0))
         chk = layer = layer_check(params.phi, st)
-    k = implemented_controller((plant.A, plant.B, plant.C), hd.G, K=params.K, phi=params.phi, observer=obs.observer,
-                               ts=plant.ts, **blocks)
+    k = implemented_controller((plant.A, plant.B, plant.C), G, K=params.K, phi=params.phi, observer=obs.observer,
+                               ts=plant.ts, reference="error", **blocks)
     score = ev.score(k, "DVSC (rules)", exact=True)
     warns = list(chk.warnings)
     if not ar.reached:
@@ -301,5 +338,5 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
         warns.append(f"the design fails the margin floors on the exact check: {score.reason}")
     notes = tuple(diag.notes) + ((f"integral action: bias pole at {num(ia.pole_rad_s)} rad/s (target crossover "
                                   f"{num(ia.crossover)} rad/s / {num(ia.ratio)})",) if ia is not None else ())
-    return RulesDesign(float(alpha), np.ravel(hd.G), np.atleast_2d(hd.F), float(ar.rho), float(ar.rho_relative),
-                       tg, ia, ar, layer, params, float(chk.ratio), score, tuple(warns), notes, obs, k, hd)
+    return RulesDesign(float(alpha), G, F, float(ar.rho), float(ar.rho_relative), tg, ia, ar, layer, params,
+                       float(chk.ratio), score, tuple(warns), notes, obs, k, hd, bal.T)

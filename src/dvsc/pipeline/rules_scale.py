@@ -32,15 +32,19 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import dataclasses
+
 import numpy as np
 
 from .._result import Result
 from .._validate import as_positive
 from ..errors import InputError
 from ..lti.freqresp import freqresp
+from ..lti.scaling import state_scaling
 from .plant import SampledPlant
 
-__all__ = ["PlantScales", "plant_scales", "absolute_rho", "relative_rho", "GAIN_POINTS", "GAIN_DECADES"]
+__all__ = ["PlantScales", "plant_scales", "absolute_rho", "relative_rho", "Balanced", "balance", "GAIN_POINTS",
+           "GAIN_DECADES"]
 
 #: Frequencies of the geometric-mean gain (log-spaced): enough to average over a few resonances.
 GAIN_POINTS = 64
@@ -158,3 +162,70 @@ def relative_rho(rho_abs: float, scales: PlantScales) -> float:
     10000.0
     """
     return as_positive(rho_abs, "rho") / scales.rho_unit
+
+
+@dataclass(frozen=True, repr=False)
+class Balanced(Result):
+    """A plant in balanced state coordinates ``x = T x_s`` and the maps back (module docstring).
+
+    Attributes
+    ----------
+    plant : SampledPlant
+        ``A_s = T^-1 A T``, ``B_s = T^-1 B``, ``C_s = C T`` (same input, output and sample time).
+    T : ndarray
+        Powers of two.
+    scales : PlantScales
+
+    Examples
+    --------
+    >>> from dvsc.pipeline.plant import discrete_plant
+    >>> b = balance(discrete_plant([[0.5, 1e6], [0.0, 0.5]], [[0.0], [1.0]], [[1.0, 0.0]], ts=1.0))
+    >>> bool(np.all(np.log2(b.T) == np.round(np.log2(b.T)))), b.row_to_original([1.0, 1.0]).shape
+    (True, (2,))
+    """
+
+    plant: SampledPlant
+    T: np.ndarray
+    scales: PlantScales
+
+    def row_to_original(self, g: object) -> np.ndarray:
+        """A row acting on ``x_s`` (``G_s``, ``F_s``) as the row acting on ``x``: ``g / T``."""
+        return np.ravel(np.asarray(g, float)) / self.T
+
+    def column_to_original(self, h: object, extra: int = 0) -> np.ndarray:
+        """A column into ``x_s`` (``H_s``, ``M_s``) as the column into ``x``: ``T h``; ``extra`` unscaled states after."""
+        t = np.concatenate([self.T, np.ones(extra)])
+        return np.ravel(np.asarray(h, float)) * t
+
+
+def balance(plant: SampledPlant) -> Balanced:
+    """The plant in balanced state coordinates (module docstring).
+
+    Parameters
+    ----------
+    plant : SampledPlant
+        SISO.
+
+    Returns
+    -------
+    Balanced
+
+    Raises
+    ------
+    InputError
+        As :func:`plant_scales`.
+
+    Examples
+    --------
+    >>> from dvsc.pipeline.plant import plant_from_modes
+    >>> p = plant_from_modes([(4e7, 0.0, 0.0), (1e7, 3e3, 0.02)], ts=40e-6)
+    >>> b = balance(p)
+    >>> markov = lambda q: (q.C @ q.A @ q.B).item()  # a transfer-function property: the same in any coordinates
+    >>> round(markov(b.plant) / markov(p), 12), bool(np.ptp(np.log2(b.T)) > 0)
+    (1.0, True)
+    """
+    sc = plant_scales(plant)
+    T = state_scaling(plant.A, plant.B, plant.C / sc.gain)
+    A = plant.A / T[:, None] * T[None, :]
+    pb = dataclasses.replace(plant, A=A, B=plant.B / T[:, None], C=plant.C * T[None, :])
+    return Balanced(pb, T, sc)

@@ -35,7 +35,7 @@ import numpy as np
 from .._format import db, deg, num, percent, quantity
 from .._result import Result
 from ..analysis.pes import pes_analysis
-from ..analysis.servo import loop_margins, servo_loop
+from ..analysis.servo import frequency_grid, loop_margins, servo_loop
 from ..design.implemented import ImplementedController, implemented_controller
 from ..errors import InputError
 from .plant import SampledPlant
@@ -43,6 +43,13 @@ from .servo_parts import JOINT, ServoSetup
 
 __all__ = ["dvsc_controller", "LoopEvaluation", "evaluate_loop", "with_samples", "ServoFamily", "summarise_family",
            "evaluate_family", "loop_of", "controller_export", "MEMBER_FIGURES"]
+
+#: Log-spaced points of the default margin grid (:func:`dvsc.analysis.servo.frequency_grid` adds points at and
+#: around every complex pole of the loop, and the peak of |S| is refined at every lightly damped closed-loop
+#: pole, so sharp peaks do not depend on it). 250 find the same crossings and peak as 2000 on the example
+#: loops; the refinement visits every local maximum of the grid, which a denser grid multiplies (~0.2 s
+#: instead of ~1.3 s per loop for a PID + notch loop with 280 grid maxima at 2000 points).
+MARGIN_GRID_POINTS = 250
 
 #: Per-member figures summarised over a family (mean, worst), and whether a larger value is worse.
 MEMBER_FIGURES = {"three_sigma": True, "three_sigma_percent": True, "simulated_three_sigma": True,
@@ -227,7 +234,8 @@ def evaluate_loop(plant: SampledPlant, controller: Any, setup: ServoSetup, *, na
     spectrum : bool
         Keep the PES spectrum and cumulative 3-sigma (in ``.pes``).
     omega : array_like, optional
-        Margin search grid (rad/s); default :func:`dvsc.analysis.servo.frequency_grid`.
+        Margin search grid (rad/s); default :func:`dvsc.analysis.servo.frequency_grid` with
+        :data:`MARGIN_GRID_POINTS` points.
     samples_variance : dict, optional
         Name -> variance of the scored output due to each sample file (:mod:`dvsc.pipeline.servo_sim`).
 
@@ -251,7 +259,7 @@ def evaluate_loop(plant: SampledPlant, controller: Any, setup: ServoSetup, *, na
     (True, 0.309839)
     """
     loop = loop_of(plant, controller, setup)
-    m = loop_margins(loop, omega=omega)
+    m = loop_margins(loop, omega=frequency_grid(loop, points=MARGIN_GRID_POINTS) if omega is None else omega)
     rad = loop.spectral_radius
     if not loop.stable:
         return LoopEvaluation(name, member, False, loop.unstable_reason, rad, margins=m)

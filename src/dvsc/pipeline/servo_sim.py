@@ -52,13 +52,17 @@ from .servo_parts import JOINT, ServoSetup
 from .servo_subsample import subsample_plant
 
 __all__ = ["realize", "simulate_three_sigma", "samples_variances", "JOINT", "input_rate", "sim_controller", "sim_plants",
-           "BURN_IN_TIME_CONSTANTS", "BURN_IN_MAX"]
+           "BURN_IN_TIME_CONSTANTS", "BURN_IN_MAX", "PERIODIC_STEPS"]
 
 #: A shaping filter is run this many of its slowest time constants (1 / (1 - |z|max) samples) before the
 #: scored run starts, so its output is stationary (its transient is ~e^-30 of the variance).
 BURN_IN_TIME_CONSTANTS = 30
 #: ... but never more than this many samples (a filter that slow is rejected by the PES as not stationary).
 BURN_IN_MAX = 2_000_000
+#: Scored steps of the linear response to periodic sample files (and the RRO): 2^14 steps are many periods of
+#: any record a drive repeats per revolution (51 revolutions of 320 samples); the variance over whole and
+#: partial periods then differs by < 1e-3 relative.
+PERIODIC_STEPS = 1 << 14
 
 
 def input_rate(setup: ServoSetup) -> int:
@@ -286,7 +290,9 @@ def simulate_three_sigma(plants: Sequence[SampledPlant], controller: Any, setup:
 def samples_variances(plants: Sequence[SampledPlant], controller: Any, setup: ServoSetup) -> list[dict]:
     """Variance of the scored output due to each sample file, and to all of them with the RRO harmonics.
 
-    Through the loop inside the boundary layer (linear: the controller's state space from ``y``).
+    Through the loop inside the boundary layer (linear: the controller's state space from ``y``), over
+    :data:`PERIODIC_STEPS` scored steps when every file is periodic (the response is then periodic), else
+    over the simulation's ``simulate_steps``.
     A periodic record and the RRO are both repeatable: where they share harmonics of the spindle
     they add coherently, so the deterministic part's variance is not the sum of its parts. The key
     ``"__joint__"`` holds the variance of every file and every harmonic model together (what the
@@ -308,7 +314,8 @@ def samples_variances(plants: Sequence[SampledPlant], controller: Any, setup: Se
 
     from ..errors import SimulationError
 
-    n = setup.transient_steps + max(setup.simulate_steps, 1 << 14)
+    periodic = all(s.periodic for s in setup.samples)
+    n = setup.transient_steps + (PERIODIC_STEPS if periodic else max(setup.simulate_steps, PERIODIC_STEPS))
     ts = plants[0].ts
     out: list[dict] = [{} for _ in plants]
     runs = [(s.name, realize(setup, n, ts, models=False, samples=s.name)) for s in setup.samples]

@@ -27,7 +27,7 @@ from . import cache
 from .build import family_members, frequency_kwargs, hyperplane_kwargs, observer_kwargs, plant_of, scenario_of, \
     target_kwargs
 from .feasibility import feasibility
-from .results import SWEEP_FIELDS, CheckResult, DesignRun, SimulationRun, SweepResult
+from .results import ANALYSIS_FIELDS, SWEEP_FIELDS, CheckResult, DesignRun, SimulationRun, SweepResult
 from .schema import DesignSpec, parse_design, read_design_bytes
 
 __all__ = ["load_design", "check_file", "design_file", "simulate_file", "sweep_file",
@@ -370,15 +370,22 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
     observer = _observer(chk, target)
     runs = []
     for nm in names:
+        if spec.scenario(nm).kind == "track-following":
+            continue
         say(f"simulating {nm}")
         runs.append(P.run_scenario(scenario_of(spec.scenario(nm)), chk.plant, observer, G, chk.parameters,
                                    switching=spec.dvsc.switching, feedforward=spec.observer.feedforward, method=method))
+    servo_runs: tuple = ()
+    if chk.servo is not None:
+        from .servo_simulate import servo_scenarios  # design-time only
+
+        servo_runs = servo_scenarios(chk, G, observer, names, say)
     collisions: tuple = ()
     if out is not None:
         from .._fs import unique_names
 
         collisions = tuple(unique_names(names, ext=".png").collisions)
-    res = SimulationRun(spec, rho, G, tuple(runs), source, spec.plant.input_unit, collisions)
+    res = SimulationRun(spec, rho, G, tuple(runs), source, spec.plant.input_unit, collisions, servo_runs)
     if out is not None:
         from .output import write_simulation  # drawing imports matplotlib
 
@@ -395,6 +402,21 @@ def _cell(chk: CheckResult, target: Any, omega: Any, params: Any, rho: float) ->
     (d,) = P.design_hyperplanes(chk.plant, target.H, params.alpha, method="qltr", rhos=[rho],
                                 lqr_method=getattr(chk.spec.hyperplane, "lqr_method", "constrained"))
     return P.analyse_hyperplane(chk.plant, target, d, params.alpha, omega, rho=rho)
+
+
+def _cell_pes(chk: CheckResult, an: Any, params: Any, observer: Any) -> float | None:
+    """Analytic 3-sigma PES of the cell's DVSC as implemented on the nominal plant (the disturbance models; None if
+    the loop is unstable)."""
+    from ..pipeline import servo as SV  # design-time only
+
+    k = SV.dvsc_controller(chk.plant, an.G, params, observer, feedforward=chk.spec.observer.feedforward,
+                           switching=chk.spec.dvsc.switching, setup=chk.servo)
+    from ..analysis.pes import three_sigma_pes
+
+    loop = SV.loop_of(chk.plant, k, chk.servo)
+    if not loop.stable:
+        return None
+    return three_sigma_pes(loop, output=chk.servo.output, combine=chk.servo.combine)
 
 
 def sweep_file(path: str | Path, *, out: str | Path | None = None, design: str | Path | None = None,
@@ -446,6 +468,7 @@ def sweep_file(path: str | Path, *, out: str | Path | None = None, design: str |
     target = _reuse(chk, key, out=out, design=design, say=say, hyperplane=False)[0]
     omega = target.omega
     scen = scenario_of(spec.scenario(sw.scenario)) if sw.scenario else None
+    pes_observer = _observer(chk, target) if chk.servo is not None and chk.servo.disturbances else None
     table: dict = {f: [[None] * len(sw.rho) for _ in sw.alpha] for f in SWEEP_FIELDS}
     failures: dict = {}
     for i, a in enumerate(sw.alpha):
@@ -462,8 +485,10 @@ def sweep_file(path: str | Path, *, out: str | Path | None = None, design: str |
             except (DvscError, np.linalg.LinAlgError) as exc:
                 failures[(i, j)] = _first_line(exc)
                 continue
-            for f in SWEEP_FIELDS[:-1]:
+            for f in ANALYSIS_FIELDS:
                 table[f][i][j] = getattr(an, f)
+            if pes_observer is not None:
+                table["three_sigma_pes"][i][j] = _cell_pes(chk, an, params, pes_observer)
             if scen is not None:
                 try:
                     run = P.run_scenario(scen, chk.plant, observer, an.G, params, switching=spec.dvsc.switching,

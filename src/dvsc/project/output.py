@@ -4,7 +4,10 @@
 
 * ``DIR/design/``: ``design.json``, ``index.html``, ``loops.png`` (target and
   compensator loops), ``recovery.png`` (E_o, eq. 4.7), ``sensitivity.png``,
-  ``autorho.png`` (with ``rho = "auto"``), ``robustness.png`` (with ``[family]``);
+  ``autorho.png`` (with ``rho = "auto"``), ``robustness.png`` (with ``[family]``), and with the servo
+  sections (``[baseline]``, ``[[disturbances]]``, ``[[blocks]]``) the comparison of DVSC and the
+  baseline (:mod:`dvsc.project.output_servo`: ``servo-sensitivity.png``, ``servo-pes.png``,
+  ``servo-family.png``);
 * ``DIR/simulate/``: ``metrics.json``, ``index.html``, one ``<scenario>.png``
   per scenario (names from :func:`dvsc._fs.unique_names`: collisions are
   suffixed and reported on the page and in ``metrics.json``);
@@ -28,15 +31,17 @@ from .._faults import checkpoint
 from .._format import db, deg, num, percent, quantity, settling, yesno
 from .._fs import dump_json, lock, replace_dir, unique_names, write_text_atomic
 from ..report import html as H
-from ..report.draw_project import plot_project_design, plot_project_simulation, plot_project_sweep
+from ..report.draw_project import plot_project_design, plot_project_servo_runs, plot_project_simulation, \
+    plot_project_sweep
 from ..report.primitives import new_figure, save_figure
+from .output_servo import servo_figures, servo_parts, servo_simulation_parts
 from .results import SWEEP_FIELDS, SWEEP_TITLES, effort, position
 
 __all__ = ["write_design", "write_simulation", "write_sweep", "write_index", "RESULTS"]
 
 #: The result subdirectories of ``--out`` and what the index calls them.
 RESULTS = {"design": "Design: loops, recovery error, margins", "simulate": "Simulation of the scenarios",
-           "sweep": "Sweep over alpha x rho"}
+           "sweep": "Sweep over alpha x rho", "export": "The DVSC controller as C99 code (dvsc export)"}
 
 
 def _save(fig: Any, path: Path) -> None:
@@ -128,6 +133,7 @@ def write_design(run: Any, out: str | Path, cache_block: dict) -> Path:
             fig, ax = new_figure(figsize=(7.5, 4.6) if kind == "robustness" else (7.0, 4.6))
             plot_project_design(run, ax=ax, figure=kind)
             _save(fig, d / fname)
+        servo_figs = servo_figures(run, d, _save) if run.servo is not None else []
         parts = [H.paragraph(run.spec.description), H.paragraph(H.Html(
             f"File {H.code(run.spec.path)}; every number at full precision in {H.link('design.json', 'design.json')}."))]
         parts += _warnings(c)
@@ -144,9 +150,12 @@ def write_design(run: Any, out: str | Path, cache_block: dict) -> Path:
                            "Riccati residual", "stable inside the layer", "G"], _design_rows(run))]
         if run.auto is not None:
             parts += [H.heading("Auto rho"), H.paragraph(run.auto.message)]
+        if run.servo is not None:
+            parts += servo_parts(run)
+            parts += [H.figure(f, cap) for f, cap in servo_figs]
         if run.robustness is not None:
-            parts += [H.heading("Robustness over the plant family"), H.paragraph(run.robustness.summary()),
-                      _family_table(run.robustness)]
+            parts += [H.heading("Robustness over the plant family (design loop inside the boundary layer)"),
+                      H.paragraph(run.robustness.summary()), _family_table(run.robustness)]
         parts += [H.figure(f, cap) for f, _, cap in figs]
         (d / "index.html").write_text(H.page(f"dvsc design: {run.spec.name}", parts, back=("../index.html", "all results")),
                                       encoding="utf-8")
@@ -167,7 +176,9 @@ def write_simulation(sim: Any, out: str | Path) -> Path:
     Path
         ``out/simulate``.
     """
-    names = unique_names([r.scenario.name for r in sim.runs], ext=".png", reserved=("index.html", "metrics.json"))
+    track = list(dict.fromkeys(r.scenario for r in sim.servo_runs if r.kind == "track-following"))
+    names = unique_names([r.scenario.name for r in sim.runs] + track, ext=".png",
+                         reserved=("index.html", "metrics.json"))
 
     def build(d: Path) -> None:
         (d / "metrics.json").write_text(dump_json(sim.to_dict()), encoding="utf-8")
@@ -175,6 +186,10 @@ def write_simulation(sim: Any, out: str | Path) -> Path:
             fig, axes = new_figure(3, 1, figsize=(7.0, 8.0), sharex=True)
             plot_project_simulation(sim, ax=axes, scenario=k)
             _save(fig, d / names[r.scenario.name])
+        for nm in track:
+            fig, axes = new_figure(2, 1, figsize=(7.5, 6.0), sharex=True)
+            plot_project_servo_runs(sim, ax=axes, scenario=nm)
+            _save(fig, d / names[nm])
         rows = []
         for r in sim.runs:
             m = r.metrics
@@ -188,7 +203,11 @@ def write_simulation(sim: Any, out: str | Path) -> Path:
         parts += [H.warning("Figure names: " + c) for c in names.collisions]
         parts.append(H.table(["scenario", "kind", "settling", "peak error", "rms error", "peak |u|",
                               "time outside the layer", "inside at the end", "reaching condition held"], rows))
+        if sim.servo_runs:
+            parts += servo_simulation_parts(sim)
         parts += [H.figure(names[r.scenario.name], r.scenario.name) for r in sim.runs]
+        parts += [H.figure(names[nm], f"{nm}: PES and control of every controller (same disturbance samples)")
+                  for nm in track]
         (d / "index.html").write_text(H.page(f"dvsc simulate: {sim.spec.name}", parts, back=("../index.html", "all results")),
                                       encoding="utf-8")
 
@@ -217,6 +236,8 @@ def write_sweep(sw: Any, out: str | Path) -> Path:
                              "where the design failed (reasons below).")]
         for f in SWEEP_FIELDS:
             if f == "settling_time" and sw.scenario is None:
+                continue
+            if f == "three_sigma_pes" and all(v is None for row in sw.table.get(f, []) for v in row):
                 continue
             fig, ax = new_figure(figsize=(6.5, 4.4))
             plot_project_sweep(sw, ax=ax, field=f)

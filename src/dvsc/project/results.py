@@ -18,12 +18,14 @@ from .._json import jsonable
 from .._result import Result
 from .schema import DesignSpec
 
-__all__ = ["CheckResult", "DesignRun", "SimulationRun", "SweepResult", "SWEEP_FIELDS", "SWEEP_TITLES",
+__all__ = ["CheckResult", "DesignRun", "SimulationRun", "SweepResult", "SWEEP_FIELDS", "ANALYSIS_FIELDS", "SWEEP_TITLES",
            "position", "effort"]
 
 #: Sweep table columns, in order.
 SWEEP_FIELDS = ("recovery_error_db", "crossover", "gain_margin_db", "phase_margin_deg", "peak_sensitivity_db",
-                "settling_time")
+                "settling_time", "three_sigma_pes")
+#: The sweep columns taken from each cell's hyperplane analysis.
+ANALYSIS_FIELDS = SWEEP_FIELDS[:5]
 #: Titles in words (figure titles, table headers) and units of the sweep columns.
 SWEEP_TITLES = {
     "recovery_error_db": ("Recovery error below the target crossover (relative)", "dB"),
@@ -32,6 +34,8 @@ SWEEP_TITLES = {
     "phase_margin_deg": ("Phase margin", "deg"),
     "peak_sensitivity_db": ("Peak sensitivity max|S|", "dB"),
     "settling_time": ("Settling time", "s"),
+    "three_sigma_pes": ("3-sigma PES of the DVSC loop as implemented (analytic, nominal plant, disturbance models)",
+                        "output unit"),
 }
 
 
@@ -283,6 +287,9 @@ class SimulationRun(Result):
         Unit of the control effort.
     collisions : tuple of str
         Scenario names whose figure file names collided (and how they were written).
+    servo_runs : tuple of ServoScenarioRun
+        Track following of every controller, and the baseline in step / initial scenarios
+        (:mod:`dvsc.project.servo_simulate`).
 
     Examples
     --------
@@ -303,12 +310,30 @@ class SimulationRun(Result):
     design_source: str = "computed"
     input_unit: str | None = None
     collisions: tuple = ()
+    servo_runs: tuple = field(default=(), metadata={"json": False})
 
     def to_dict(self) -> dict:
-        """``metrics.json``: per scenario its name, kind, unit and metrics."""
+        """``metrics.json``: per scenario its name, kind, unit and metrics (and the servo runs)."""
         return jsonable({"file": self.spec.path, "rho": self.rho, "G": self.G, "design_source": self.design_source,
                          "input_unit": self.input_unit, "collisions": list(self.collisions),
-                         "scenarios": [r.to_dict() for r in self.runs]})
+                         "scenarios": [r.to_dict() for r in self.runs],
+                         "servo_runs": [r.to_dict() for r in self.servo_runs]})
+
+    def servo_line(self, r: Any) -> str:
+        """One servo run's metrics in words."""
+        m = r.metrics
+        if r.kind == "track-following":
+            pct = "" if m.get("percent") is None else f" = {percent(m['percent'])} of track"
+            an = "" if m.get("analytic_three_sigma") is None else f" (analytic {num(m['analytic_three_sigma'])})"
+            out = "" if m.get("fraction_outside") is None else \
+                f", outside the layer {percent(100 * m['fraction_outside'])} of the time"
+            return (f"{r.scenario} [{r.controller}]: simulated 3-sigma PES {num(m['three_sigma_pes'])} {r.unit}{pct}"
+                    f"{an}, peak |u| {effort(m['peak_u'], self.input_unit)}{out}")
+        st = m.get("settling_time")
+        settle = "settling undefined" if st is None else (
+            f"settled in {settling(st)}" if math.isfinite(st) else settling(st, m.get("horizon")))
+        return (f"{r.scenario} [{r.controller}]: {settle}, peak error {position(m['peak_error'], r.unit)}, "
+                f"peak |u| {effort(m['peak_u'], self.input_unit)}")
 
     def scenario_line(self, r: Any) -> str:
         """One scenario's metrics in words."""
@@ -323,8 +348,10 @@ class SimulationRun(Result):
     def summary(self) -> str:
         """Readable lines: one per scenario."""
         rho = "" if self.rho is None else f", design rho = {num(self.rho)}"
-        lines = [f"{self.spec.path}: {len(self.runs)} scenario(s){rho} ({self.design_source})"]
+        n = len(self.runs) + len({r.scenario for r in self.servo_runs if r.kind == "track-following"})
+        lines = [f"{self.spec.path}: {n} scenario(s){rho} ({self.design_source})"]
         lines += ["  " + self.scenario_line(r) for r in self.runs]
+        lines += ["  " + self.servo_line(r) for r in self.servo_runs]
         lines += [f"  note: figure names: {c}" for c in self.collisions]
         return "\n".join(lines)
 

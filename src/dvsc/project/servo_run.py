@@ -108,7 +108,17 @@ class ServoDesign(Result):
         for c, f in self.functions.items():
             funcs[c] = {"freq_hz": f.omega / (2 * math.pi), "S_db": _db(f.S), "T_db": _db(f.T), "KS_db": _db(f.KS),
                         "L_db": _db(f.L), "L_phase_deg": np.degrees(np.angle(f.L))}
-        return {"setup": self.setup.to_dict(), "plant": self.plant,
+        loops = {}
+        for c, k in self.controllers.items():
+            from ..pipeline.servo import loop_of
+            from ..pipeline.plant import discrete_plant
+
+            p = self.plant
+            lp = loop_of(discrete_plant(p["A"], p["B"], p["C"], p["D"], ts=p["ts"]), k, self.setup)
+            ev = np.linalg.eigvals(lp.A)
+            loops[c] = {"poles_real": ev.real, "poles_imag": ev.imag, "spectral_radius": lp.spectral_radius,
+                        "stable": lp.stable}
+        return {"setup": self.setup.to_dict(), "plant": self.plant, "nominal_loops": loops,
                 "disturbance_models": [_model_export(d, self.plant["ts"]) for d in self.setup.disturbances],
                 "controllers": {c: controller_export(k) for c, k in self.controllers.items()},
                 "nominal": {c: e.to_dict() for c, e in self.nominal.items()},

@@ -25,8 +25,9 @@ import numpy as np
 from .._format import num, quantity
 from .primitives import sigma_plot, sliding_plot, time_plot
 
-__all__ = ["plot_project_design", "plot_project_simulation", "plot_project_sweep", "heatmap_limits", "text_color",
-           "MIN_SPAN"]
+__all__ = ["plot_project_design", "plot_project_simulation", "plot_project_sweep", "plot_project_servo",
+           "plot_project_servo_runs",
+           "heatmap_limits", "text_color", "MIN_SPAN"]
 
 #: Smallest colour-scale span per unit: a sweep whose values differ by 0.03 dB is shown as one colour,
 #: not as the full scale. dB and degrees: a few units are the smallest difference a designer acts on;
@@ -39,6 +40,11 @@ LOG_UNITS = ("rad/s", "s")
 LIGHT_CELL = 0.179
 #: Colours: nominal / stable, unstable / failed, reference lines.
 BLUE, RED, GREY = "#0000cc", "#cc0000", "0.35"
+#: The servo loop figures show frequencies from this fraction of Nyquist (four decades: from ~2 Hz at 40 kHz)
+#: and levels above this floor (dB): a servo engineer reads the loop there.
+SERVO_DECADES, SERVO_FLOOR_DB = 1e-4, -100.0
+#: One colour per controller of the servo figures (DVSC first, then the baseline).
+CONTROLLER_COLORS = ("#0000cc", "#d95f02", "#1b9e77", "#7570b3")
 
 
 def _axes(ax: Any, nrows: int = 1, figsize: tuple[float, float] = (7.0, 4.5)) -> Any:
@@ -132,6 +138,168 @@ def _family(f: Any, ax: Any) -> None:
     ax.set_title(f"Plant family: {ns} of {len(names)} members stable; worst: {f.worst_member} ({f.worst_reason})",
                  fontsize=9)
     ax.grid(True, axis="y", linewidth=0.4, alpha=0.6)
+
+
+# ----------------------------------------------------------------------------
+# servo: DVSC next to the baseline
+# ----------------------------------------------------------------------------
+def plot_project_servo(run: Any, ax: Any = None, *, figure: str = "sensitivity") -> Any:
+    """One servo figure of a ``dvsc design`` run: every controller (DVSC and the baseline) on the same axes.
+
+    Parameters
+    ----------
+    run : DesignRun
+        With ``run.servo`` (a ServoDesign).
+    ax : Axes or array of two Axes, optional
+    figure : {"sensitivity", "pes", "family"}
+        ``|S|`` and ``|T|`` (top) and ``|KS|`` (bottom) of the nominal loops; the PES spectrum with its
+        cumulative 3-sigma; the 3-sigma PES of every family member (unstable members marked).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> f = np.linspace(1.0, 500.0, 40)
+    >>> lf = NS(omega=2 * np.pi * f, S=f / (f + 50j), T=50j / (f + 50j), KS=np.ones(40), stable=True)
+    >>> ev = NS(stable=True, three_sigma=0.1, three_sigma_percent=None, crossover_hz=50.0, phase_margin_deg=45.0,
+    ...         pes=None, simulated_three_sigma=None, member="nominal")
+    >>> sv = NS(names=("DVSC",), functions={"DVSC": lf}, nominal={"DVSC": ev}, setup=NS(unit="um", track_pitch=None),
+    ...         plant={"ts": 1e-3})
+    >>> fig = plot_project_servo(NS(servo=sv, spec=NS(name="demo")))
+    >>> fig.axes[0].get_ylabel()
+    '|S|, |T| (dB)'
+    """
+    sv = run.servo
+    if figure == "sensitivity":
+        axes = _axes(ax, nrows=2, figsize=(7.5, 6.5))
+        for i, c in enumerate(sv.names):
+            lf, col = sv.functions[c], CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)]
+            f = lf.omega / (2 * math.pi)
+            e = sv.nominal[c]
+            tag = "" if lf.stable else " (UNSTABLE)"
+            axes[0].semilogx(f, _db(lf.S), color=col, linewidth=1.4, label=f"|S| {c}{tag}")
+            axes[0].semilogx(f, _db(lf.T), color=col, linewidth=0.9, linestyle="--", label=f"|T| {c}")
+            axes[1].semilogx(f, _db(lf.KS), color=col, linewidth=1.2, label=f"|KS| {c}")
+            if e.stable and e.crossover_hz:
+                axes[0].axvline(e.crossover_hz, color=col, linewidth=0.6, linestyle=":")
+        axes[0].axhline(0.0, color=GREY, linewidth=0.6)
+        nyq = 0.5 / sv.plant["ts"]
+        axes[0].set_xlim(nyq * SERVO_DECADES, nyq)  # integrators put |S| at -300 dB near 0 Hz: not informative
+        axes[0].set_ylim(bottom=max(axes[0].get_ylim()[0], SERVO_FLOOR_DB))
+        axes[1].set_ylim(bottom=max(axes[1].get_ylim()[0], SERVO_FLOOR_DB))
+        axes[0].set_ylabel("|S|, |T| (dB)")
+        axes[1].set_ylabel("|KS| (dB, input / output unit)")
+        axes[1].set_xlabel("Frequency (Hz)")
+        axes[0].set_title(f"{run.spec.name}: nominal loops as implemented (dotted: first gain crossover)", fontsize=9)
+        for a in axes:
+            a.grid(True, which="both", linewidth=0.3, alpha=0.6)
+            a.legend(fontsize=7, ncol=2)
+        return axes[0].figure
+    if figure == "pes":
+        axes = _axes(ax, nrows=2, figsize=(7.5, 6.5))
+        scale, unit = _pitch(sv)
+        for i, c in enumerate(sv.names):
+            e, col = sv.nominal[c], CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)]
+            pa = e.pes
+            if pa is None or not e.stable or pa.freq_hz.size == 0:
+                continue
+            f = np.maximum(pa.freq_hz, pa.freq_hz[1] if pa.freq_hz.size > 1 else 1.0)
+            axes[0].loglog(f, np.maximum(pa.psd * scale ** 2, 1e-300), color=col, linewidth=1.0, label=c)
+            axes[1].semilogx(f, pa.cumulative_three_sigma * scale, color=col, linewidth=1.4,
+                             label=f"{c}: {num(pa.cumulative_three_sigma[-1] * scale)} {unit} (models)")
+        top = max((float(np.max(sv.nominal[c].pes.psd)) for c in sv.names if sv.nominal[c].stable
+                   and sv.nominal[c].pes is not None and sv.nominal[c].pes.psd.size), default=0.0) * scale ** 2
+        if top > 0:
+            axes[0].set_ylim(top * 1e-9, top * 10)  # an integrator's zero at 0 Hz would stretch it to 1e-60
+        axes[0].set_ylabel(f"PES PSD ({unit})^2/Hz")
+        axes[1].set_ylabel(f"cumulative 3-sigma ({unit})")
+        axes[1].set_xlabel("Frequency (Hz)")
+        axes[0].set_title("PES spectrum of the random part and cumulative 3-sigma (RRO lines included)", fontsize=9)
+        for a in axes:
+            a.grid(True, which="both", linewidth=0.3, alpha=0.6)
+            a.legend(fontsize=7)
+        return axes[0].figure
+    if figure == "family":
+        ax = _axes(ax, figsize=(8.0, 4.8))
+        fam = sv.family
+        scale, unit = _pitch(sv)
+        n, k = len(fam.members), len(sv.names)
+        width = 0.8 / k
+        for i, c in enumerate(sv.names):
+            rows = fam.rows[c]
+            x = np.arange(n) + (i - (k - 1) / 2) * width
+            vals = [r.three_sigma * scale if r.stable else 0.0 for r in rows]
+            ax.bar(x, vals, width, color=CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)],
+                   label=f"{c}: {fam.n_stable[c]}/{n} stable")
+            for xi, r in zip(x, rows):
+                if not r.stable:
+                    ax.text(xi, 0, "unstable", rotation=90, ha="center", va="bottom", fontsize=6, color=RED)
+        ax.set_xticks(range(n))
+        ax.set_xticklabels(fam.members, rotation=70, ha="right", fontsize=6 if n > 8 else 8)
+        ax.set_ylabel(f"analytic 3-sigma PES ({unit})")
+        ax.set_title("3-sigma PES of every plant of the family (the controllers are the nominal designs)", fontsize=9)
+        ax.grid(True, axis="y", linewidth=0.4, alpha=0.6)
+        ax.legend(fontsize=7)
+        return ax.figure
+    raise ValueError(f"figure must be sensitivity, pes or family; got {figure!r}")
+
+
+def plot_project_servo_runs(sim: Any, ax: Any = None, *, scenario: str) -> Any:
+    """A track-following scenario of ``dvsc simulate``: the PES (top) and the control (bottom) of every controller.
+
+    Parameters
+    ----------
+    sim : SimulationRun
+        With ``servo_runs``.
+    ax : array of two Axes, optional
+    scenario : str
+        The scenario's name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> t = np.arange(100) * 1e-3
+    >>> res = NS(t=t, pes=np.sin(t), u=np.cos(t))
+    >>> r = NS(scenario="tf", kind="track-following", controller="PID", metrics={"three_sigma_pes": 2.0}, unit="um",
+    ...        result=res)
+    >>> fig = plot_project_servo_runs(NS(servo_runs=(r,), input_unit="A"), scenario="tf")
+    >>> fig.axes[1].get_ylabel()
+    'Control u (A)'
+    """
+    runs = [r for r in sim.servo_runs if r.scenario == scenario and r.kind == "track-following"]
+    axes = _axes(ax, nrows=2, figsize=(7.5, 6.0))
+    for i, r in enumerate(runs):
+        col = CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)]
+        t = np.asarray(r.result.t) * 1e3
+        lab = f"{r.controller}: 3-sigma {num(r.metrics['three_sigma_pes'])} {r.unit}"
+        axes[0].plot(t, -np.asarray(r.result.pes), color=col, linewidth=0.6, alpha=0.85, label=lab)
+        axes[1].plot(t, r.result.u, color=col, linewidth=0.6, alpha=0.85, label=r.controller)
+    unit = getattr(sim, "input_unit", None)
+    axes[0].set_ylabel(f"PES y_m - r ({runs[0].unit if runs else ''})")
+    axes[1].set_ylabel(f"Control u ({unit})" if unit else "Control u (input units)")
+    axes[1].set_xlabel("Time (ms)")
+    axes[0].set_title(f"{scenario}: the same disturbance samples for every controller", fontsize=9)
+    for a in axes:
+        a.grid(True, linewidth=0.3, alpha=0.6)
+        a.legend(fontsize=7)
+    return axes[0].figure
+
+
+def _db(x: Any) -> np.ndarray:
+    return 20 * np.log10(np.maximum(np.abs(np.asarray(x)), 1e-300))
+
+
+def _pitch(sv: Any) -> tuple[float, str]:
+    """Scale and unit of PES figures: % of track pitch when known, else the output unit."""
+    p = sv.setup.track_pitch
+    return (100.0 / p, "% track") if p else (1.0, sv.setup.unit)
 
 
 # ----------------------------------------------------------------------------

@@ -12,11 +12,11 @@ from typing import Any
 import numpy as np
 
 from .._format import num
-from .._validate import as_positive, as_vector
+from .._validate import as_positive, as_vector, positive_int
 from ..errors import DimensionError, InputError
 from .assemble import LoopParts
 from .config import Disturbances, LoopStructure, Recording, memory_limit
-from .loop import LtiBlock, Plant
+from .loop import LtiBlock
 
 #: Relative agreement required between sample times (equal to rounding of a decimal value).
 _DT_REL = 1e-12
@@ -29,9 +29,7 @@ _F8 = 8
 
 def check_steps(n_steps: Any) -> int:
     """``n_steps`` as a positive int (bools, floats and text are refused)."""
-    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise InputError(f"n_steps must be a positive int; got {n_steps!r:.60}")
-    return int(n_steps)
+    return positive_int(n_steps, "n_steps")
 
 
 def check_ts(ts: Any, dt: float | None, controller: Any = None, structure: LoopStructure | None = None) -> float:

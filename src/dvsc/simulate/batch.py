@@ -7,7 +7,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._validate import as_matrix
+from .._validate import as_matrix, positive_int
 from ..errors import DimensionError, InputError, SimulationError
 from . import engine
 from ._prepare import check_loop, check_memory, check_steps, check_ts, merge, recording_of
@@ -17,7 +17,6 @@ from .config import DEFAULT_FLUSH, Disturbances, LoopStructure, Recording
 from .inputs import Channel, SeedPlan, plan_setpoint, plan_signal, seed_plan
 from .loop import Observer, Plant, as_plant
 from .results import BatchResult
-from .seeds import Stream
 from .trajectory import ReferenceModel
 
 __all__ = ["simulate_batch"]
@@ -65,9 +64,7 @@ def _n_traj(n_traj: Any, plants: list, st: LoopStructure, seeds: Any) -> int:
         cands.append(len(seeds))
     if n_traj is None:
         return max(cands)
-    if isinstance(n_traj, (bool, np.bool_)) or not isinstance(n_traj, (int, np.integer)) or n_traj < 1:
-        raise InputError(f"n_traj must be an int >= 1; got {n_traj!r:.60}")
-    return int(n_traj)
+    return positive_int(n_traj, "n_traj")
 
 
 def _recording(record: Any, recording: Recording | None) -> Recording:

@@ -10,12 +10,12 @@ for the same fields.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
-from .._validate import as_positive, as_scalar
+from .._validate import as_positive, as_scalar, positive_int
 from ..errors import InputError
 from .loop import LtiBlock
 from .seeds import check_seed
@@ -36,9 +36,7 @@ MEMORY_FRACTION = 0.5
 
 
 def _rate(v: Any, name: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-        raise InputError(f"{name} must be a positive int; got {v!r}")
-    return int(v)
+    return positive_int(v, name)
 
 
 def _block(b: Any, name: str) -> LtiBlock | None:
@@ -279,13 +277,3 @@ def memory_limit(limit: Any = None) -> int:
             raise InputError(f"{MEMORY_ENV} must be a number of bytes or a fraction of RAM; got {env!r}") from None
     v = as_positive(limit, "memory_limit")
     return int(v * _total_ram()) if v < 1 else int(v)
-
-
-@dataclass(frozen=True)
-class _Unset:
-    """Marker for a keyword that was not given (``None`` is a meaningful value for some)."""
-
-    note: str = field(default="unset")
-
-
-UNSET: Any = _Unset()

@@ -21,10 +21,11 @@ from .program import Program, fold
 
 __all__ = ["UNROLL_MAX_TERMS", "run_single", "run_batch", "SingleOut", "BatchOut", "kernel_kind"]
 
-#: Largest number of multiply-adds per step compiled as unrolled code. Measured (bench_compile.py,
-#: 2-core machine): the Chapter 5 loop (~110 folded terms) compiles in ~2 CPU-s and runs 3e7 steps/s
-#: unrolled; the loop-based kernel runs it at ~5e6. Unrolled compile cost grows ~linearly with the
-#: terms (a 32-state modal loop, ~2000 terms: 140 CPU-s), the loop kernel compiles once (~10 CPU-s).
+#: Largest number of multiply-adds per step compiled as unrolled code. Measured on the 2-core machine
+#: (steps per CPU-s, dense random loops with white input noise): unrolled vs loop-based kernels run
+#: 4.5e7 vs 8.6e6 (single) and 7.0e7 vs 4.3e7 (batched) at 43 terms, 1.3e7 vs 3.6e6 and 1.9e7 vs 1.7e7
+#: at 355 / 211 terms; an unrolled kernel compiles in ~1 CPU-s + ~0.01 CPU-s per term (4 CPU-s at 355),
+#: the loop-based ones once per machine (~2-3 CPU-s for any size). The Chapter 5 loop: 77-117 terms.
 UNROLL_MAX_TERMS = int(os.environ.get("DVSC_UNROLL_MAX_TERMS", "400"))
 
 _patterns: dict = {}

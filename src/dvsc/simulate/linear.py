@@ -19,7 +19,7 @@ import numpy as np
 
 from .._json import jsonable
 from .._result import Result
-from .._validate import as_matrix, as_positive, as_system, as_vector
+from .._validate import as_matrix, as_positive, as_system, as_vector, is_system
 from ..errors import DimensionError, InputError, SimulationError
 from ..lti import c2d
 
@@ -117,7 +117,7 @@ class StepResponse(Result):
 
 def _plant(A: Any, B: Any, C: Any, dt: float | None):
     """The plant through :func:`as_system` (a system given as ``A`` brings its own ``dt``)."""
-    if type(A).__name__ in ("StateSpace", "TransferFunction") and B is None and C is None:
+    if is_system(A) and B is None and C is None:
         return as_system(A, dt=dt, name="plant")
     return as_system(A, B, C, dt=dt, name="plant")
 

@@ -22,7 +22,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from .._validate import SystemData, as_matrix, as_positive, as_system, as_vector
+from .._validate import SystemData, as_matrix, as_positive, as_system, as_vector, is_system, positive_int
 from ..design.control_law import dvsc_law_terms
 from ..errors import DimensionError, InputError
 
@@ -66,7 +66,9 @@ class Plant:
     dt : float, optional
         Sample time (s) of ``A, B, C`` when known.
     A_fast : array_like, optional
-        ``Af`` of a :meth:`multirate` plant (the reference loop steps it).
+        ``Af`` of a :meth:`multirate` plant: the reference loop then steps the
+        fast model (an independent check of the ``B_sub`` formula); without it
+        the reference uses ``B_sub`` as the kernels do.
 
     Raises
     ------
@@ -98,8 +100,8 @@ class Plant:
             object.__setattr__(self, "B_sub", bs)
         if self.dt is not None:
             object.__setattr__(self, "dt", as_positive(self.dt, "plant dt"))
-        if (self.A_fast is None) != (self.B_sub is None):
-            raise InputError("a multirate plant needs both B_sub and A_fast (build it with Plant.multirate)")
+        if self.A_fast is not None and self.B_sub is None:
+            raise InputError("A_fast belongs to a multirate plant: give B_sub too (or build it with Plant.multirate)")
         if self.A_fast is not None:
             object.__setattr__(self, "A_fast", as_matrix(self.A_fast, "plant A_fast", shape=(n, n)))
 
@@ -146,8 +148,7 @@ class Plant:
         >>> p.rate, float(p.A[0, 1])
         (2, 0.01)
         """
-        if isinstance(rate, bool) or not isinstance(rate, (int, np.integer)) or rate < 1:
-            raise InputError(f"rate must be a positive int; got {rate!r}")
+        rate = positive_int(rate, "rate")
         Af = as_matrix(Af, "Af", square=True)
         n = Af.shape[0]
         Bf = _col(Bf, "Bf", n)[:, None]
@@ -188,8 +189,7 @@ class Plant:
         >>> Plant.from_system(control.ss([[1.0]], [[0.1]], [[1.0]], [[0.0]], 0.1)).dt
         0.1
         """
-        if isinstance(rate, bool) or not isinstance(rate, (int, np.integer)) or rate < 1:
-            raise InputError(f"rate must be a positive int; got {rate!r}")
+        rate = positive_int(rate, "rate")
         fast_dt = None if ts is None else as_positive(ts, "ts") / int(rate)
         s = as_system(sys, dt=fast_dt, name="plant", domain="discrete")
         if s.B.shape[1] != 1 or s.C.shape[0] != 1:
@@ -242,7 +242,7 @@ def as_plant(plant: Any, *, ts: float | None = None) -> tuple[Plant, float | Non
         if len(plant) == 4 and np.any(as_matrix(plant[3], "plant D") != 0):
             raise InputError("plant must have D = 0 (the loop has no direct feedthrough)")
         return Plant(plant[0], plant[1], plant[2]), None
-    if type(plant).__name__ in ("StateSpace", "TransferFunction"):
+    if is_system(plant):
         p = Plant.from_system(plant, ts=ts)
         return p, p.dt
     raise InputError("plant must be a Plant, a tuple (A, B, C) or a discrete control.StateSpace; "
@@ -300,9 +300,10 @@ class Observer:
         object.__setattr__(self, "C", _col(self.C, "observer C", m))
         object.__setattr__(self, "H", _col(self.H, "observer H", m))
         object.__setattr__(self, "d_row", _col(self.d_row, "observer d_row", m))
-        if isinstance(self.n_x, bool) or not (isinstance(self.n_x, (int, np.integer)) and 1 <= self.n_x <= m):
-            raise InputError(f"observer n_x must be an int in 1..{m}; got {self.n_x!r}")
-        object.__setattr__(self, "n_x", int(self.n_x))
+        n_x = positive_int(self.n_x, "observer n_x")
+        if n_x > m:
+            raise InputError(f"observer n_x must be an int in 1..{m}; got {n_x}")
+        object.__setattr__(self, "n_x", n_x)
 
     @property
     def m(self) -> int:
@@ -336,7 +337,7 @@ class Observer:
         >>> Observer.plant(control.ss([[1.0]], [[0.5]], [[1.0]], [[0.0]], 0.1), [0.4]).kind
         'plant'
         """
-        if H is None and C is None and B is not None and type(A).__name__ in ("StateSpace", "TransferFunction"):
+        if H is None and C is None and B is not None and is_system(A):
             A, B, C, H = A, None, None, B
         s = cls._model(A, B, C, "observer model")
         n = s.A.shape[0]
@@ -351,7 +352,7 @@ class Observer:
         >>> Observer.bias([[1.0]], [[0.5]], [[1.0]], [0.5, 0.1]).m
         2
         """
-        if H is None and C is None and B is not None and type(A).__name__ in ("StateSpace", "TransferFunction"):
+        if H is None and C is None and B is not None and is_system(A):
             A, B, C, H = A, None, None, B
         s = cls._model(A, B, C, "observer model")
         A, B, Cm = s.A, s.B, s.C
@@ -522,7 +523,7 @@ class LtiBlock:
             dt = None if self.dt is None else as_positive(self.dt, f"{self.name} dt")
         else:
             s = _siso(self.A, self.B, self.C, self.D, dt=self.dt, name=self.name)
-            if type(self.A).__name__ in ("StateSpace", "TransferFunction") and s.dt is None:
+            if is_system(self.A) and s.dt is None:
                 raise InputError(f"{self.name} must be a discrete system (dt > 0); discretize it first")
             arrs, dt = (s.A, s.B, s.C, s.D), s.dt
         for k, v in zip("ABCD", arrs):

@@ -115,6 +115,8 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
             Af, Bf = P.A_fast, P.B_sub[-1]
             for j in range(P.rate):
                 x = Af @ x + Bf * (u + (dk[j] if rate > 1 else dk))
+        elif rate > 1:
+            x = P.A @ x + P.B * u + dk @ P.B_sub
         else:
             x = P.A @ x + P.B * (u + dk)
         if dvsc:

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .._result import Result
-from .._validate import as_positive, as_system, check_AB
+from .._validate import as_positive, as_system, check_AB, positive_int
 from ..errors import InputError
 from ..lti import c2d
 from .closed_loop import simulate_obdvsc
@@ -148,8 +148,9 @@ def sampled_data_response(plant: Any, observer: Any, controller: Any, *, ts: flo
     Ac, Bc, Cc = s.A, s.B, s.C
     if "disturbances" in kwargs and getattr(kwargs["disturbances"], "input_rate", 1) > 1:
         raise InputError("the sampled-data view holds d(k) over the period; a multirate input is not supported")
-    if isinstance(n_sub, bool) or not isinstance(n_sub, (int, np.integer)) or n_sub < 1:
-        raise InputError(f"n_sub must be a positive int; got {n_sub!r}")
+    if kwargs.get("record_states") is False or getattr(kwargs.get("recording"), "states", True) is False:
+        raise InputError("the sampled-data view needs the states of every step (record_states=True)")
+    n_sub = positive_int(n_sub, "n_sub")
     ts = as_positive(ts, "ts")
     if Bc.shape[1] != 1 or Cc.shape[0] != 1:
         raise InputError(f"plant must be single-input single-output; got B {Bc.shape}, C {Cc.shape}")

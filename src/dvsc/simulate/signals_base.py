@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_positive
+from .._validate import as_positive, positive_int
 from ..errors import InputError
 from .seeds import SeedLike, _rng_from, spawn_seed, stream_of
 
@@ -16,9 +16,7 @@ __all__ = ["Disturbance", "SumDisturbance", "effective_seeds", "n_steps_of"]
 
 def n_steps_of(n_steps: Any) -> int:
     """``n_steps`` as an int >= 0 (bools, floats and text are refused)."""
-    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
-        raise InputError(f"n_steps must be a non-negative int; got {n_steps!r:.60}")
-    return int(n_steps)
+    return positive_int(n_steps, "n_steps", minimum=0)
 
 
 class Disturbance:

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_positive, as_vector, check_AB, check_AC
+from .._validate import as_positive, as_vector, check_AB, check_AC, positive_int
 from ..errors import DesignError, InputError
 from ..lti import place
 
@@ -120,8 +120,7 @@ class ReferenceModel:
 
 def _generate(A_ref, B_ref, r, n_steps, xd0):
     n = A_ref.shape[0]
-    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
-        raise InputError(f"n_steps must be a non-negative int; got {n_steps!r:.60}")
+    n_steps = positive_int(n_steps, "n_steps", minimum=0)
     r = np.asarray(r)
     if r.ndim == 0:
         r = as_vector(r, "r")[0]

@@ -22,7 +22,7 @@ _WHERE = {
     "TuneSettings": "settings", "settings_document": "settings", "NOMINAL": "settings",
     "TuneSession": "session", "tune_update": "session", "tune_slow": "session",
     "TuneView": "view", "SlowView": "view",
-    "toml_text": "tomlout",
+    "toml_text": "tomlout", "save_design": "savefile",
     "start_server": "server", "TuneServer": "server", "serve": "server",
 }
 

@@ -59,6 +59,11 @@ ALPHA_DECIMALS = 6
 class Workers:
     """The two worker threads of a server (fast updates, slow parts), shared by its pages.
 
+    Attributes
+    ----------
+    fast, slow : concurrent.futures.ThreadPoolExecutor
+        One thread each: fast updates never wait behind a slow part in the same queue.
+
     Examples
     --------
     >>> w = Workers()
@@ -107,12 +112,14 @@ class TunerApp:
 
     Examples
     --------
+    >>> import pathlib, tempfile
     >>> from bokeh.document import Document
-    >>> s = TuneSession.load("examples/chapter5.toml")
+    >>> from dvsc.project import write_template
+    >>> s = TuneSession.load(write_template(pathlib.Path(tempfile.mkdtemp()) / "t.toml", plant="tf"))
     >>> w = Workers()
     >>> app = TunerApp(s, Document(), w, start=False)
-    >>> app.settings().alpha, app.model("rho_log10").title == "rho = 1e14 (Qd = rho C'C)"
-    (-0.92, True)
+    >>> app.settings().alpha, app.model("rho_log10").title == "rho = 1e4 (Qd = rho C'C)"
+    (-0.5, True)
     >>> w.shutdown()
     """
 
@@ -154,10 +161,10 @@ class TunerApp:
                                   width=280, title="", show_value=False)
         w["phi_from_noise"] = m.Button(label=f"phi = {LAYER_SIGMAS:g} sigma_S (from the noise)", name="phi_from_noise",
                                        width=280, visible=bool(s.disturbances))
-        w["target"] = m.Select(title="target filter", value=init.target, options=["kalman", "crossover"],
-                               name="target", width=280)
-        w["q_log10"] = m.Slider(start=-6, end=6, step=0.05, value=0.0, name="q_log10", width=280, title="",
-                                show_value=False)
+        targets = ["kalman", "crossover"] + (["disturbances"] if s.setup is not None and s.setup.disturbances else [])
+        w["target"] = m.Select(title="target filter", value=init.target, options=targets, name="target", width=280)
+        w["q_log10"] = m.Slider(start=-6, end=6, step=0.05, value=math.log10(init.q_scale), name="q_log10",
+                                width=280, title="", show_value=False)
         w["crossover_log10"] = m.Slider(start=lw[0], end=lw[1], step=0.01, value=math.log10(wc),
                                         name="crossover_log10", width=280, title="", show_value=False)
         w["hyperplane"] = m.Select(title="hyperplane method", value=init.hyperplane,
@@ -180,7 +187,8 @@ class TunerApp:
         self.w = w
         # log sliders at their start stand for the file's exact values (an auto-rho result is not 3 digits)
         self._exact = {"rho_log10": (w["rho_log10"].value, init.rho), "phi_log10": (w["phi_log10"].value, init.phi),
-                       "crossover_log10": (w["crossover_log10"].value, init.crossover or wc)}
+                       "crossover_log10": (w["crossover_log10"].value, init.crossover or wc),
+                       "q_log10": (w["q_log10"].value, init.q_scale)}
         self._titles()
         for k in ("alpha", "rho_log10", "phi_log10", "q_log10", "crossover_log10", "target", "hyperplane",
                   "augmentation", "member", "poles"):
@@ -272,8 +280,8 @@ class TunerApp:
         else:  # no empty axes: say why there is no PES panel
             pes_a = m.Div(name="pes_note", width=PLOT_W, stylesheets=sty, text=(
                 "<p><b>PES spectrum and cumulative 3-sigma, 3-sigma PES, sigma_S / phi</b>: not available for this "
-                "file: no disturbance models (give a scenario <code>sensor_noise</code>, <code>noise</code> or "
-                "<code>sinusoids</code>).</p>"))
+                "file: no disturbance models (give <code>[[disturbances]]</code>, or a scenario's "
+                "<code>sensor_noise</code>, <code>noise</code> or <code>sinusoids</code>).</p>"))
             pes_b = m.Div(width=PLOT_W)
         plots = layouts.column(layouts.row(f_loop, f_rec), layouts.row(f_s, pes_a), layouts.row(f_y, f_u),
                                layouts.row(f_sp, pes_b))
@@ -288,9 +296,10 @@ class TunerApp:
         w["rho_log10"].title = f"rho = {num(rho)} ({what})"
         w["rho_log10"].disabled = w["hyperplane"].value == "placement"
         w["phi_log10"].title = f"phi = {num(self._log('phi_log10'))} (boundary layer)"
-        w["q_log10"].title = f"Q scale = {num(snap(10 ** w['q_log10'].value))} (Kalman Q = scale Q0)"
+        src = "Q0" if w["target"].value == "kalman" else "Q of the [[disturbances]]"
+        w["q_log10"].title = f"Q scale = {num(self._log('q_log10'))} (Kalman Q = scale {src})"
         w["crossover_log10"].title = f"target crossover = {num(self._log('crossover_log10'))} rad/s"
-        kal = w["target"].value == "kalman"
+        kal = w["target"].value in ("kalman", "disturbances")
         w["q_log10"].visible, w["crossover_log10"].visible = kal, not kal
         w["poles"].visible = w["hyperplane"].value == "placement"
         w["feedforward"].disabled = w["augmentation"].value == "none"
@@ -307,7 +316,7 @@ class TunerApp:
         return TuneSettings(
             alpha=round(float(w["alpha"].value), ALPHA_DECIMALS), rho=self._log("rho_log10"),
             phi=self._log("phi_log10"),
-            target=w["target"].value, q_scale=snap(10 ** w["q_log10"].value),
+            target=w["target"].value, q_scale=self._log("q_log10"),
             crossover=self._log("crossover_log10"), hyperplane=w["hyperplane"].value,
             poles=_parse_poles(w["poles"].value) if w["hyperplane"].value == "placement" else (),
             augmentation=aug, feedforward=bool(w["feedforward"].active) and aug != "none", member=w["member"].value)
@@ -470,6 +479,11 @@ def make_document(session: TuneSession, workers: Workers) -> Any:
     Returns
     -------
     callable
+
+    Raises
+    ------
+    Nothing
+        The page is built when Bokeh calls the function.
 
     Examples
     --------

@@ -39,6 +39,20 @@ FAMILY_COLUMNS = (("name", "member"), ("stable", "stable"), ("gain_margin", "GM"
 def empty_data(name: str) -> dict:
     """Empty columns of source ``name``.
 
+    Parameters
+    ----------
+    name : str
+        A key of :data:`SOURCES`.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    KeyError
+        Not a source.
+
     Examples
     --------
     >>> empty_data("recovery")
@@ -64,6 +78,11 @@ def plot_data(view: TuneView) -> dict[str, dict]:
     -------
     dict
         Source name (:data:`SOURCES`) -> column name -> ndarray.
+
+    Raises
+    ------
+    Nothing
+        Pure formatting.
 
     Examples
     --------
@@ -110,6 +129,11 @@ def readout_html(view: TuneView) -> str:
     -------
     str
 
+    Raises
+    ------
+    Nothing
+        Pure formatting.
+
     Examples
     --------
     >>> from dvsc.tune.settings import TuneSettings
@@ -136,6 +160,11 @@ def warnings_html(view: TuneView, slow: SlowView | None = None) -> str:
     -------
     str
         Empty when there is nothing to say.
+
+    Raises
+    ------
+    Nothing
+        Pure formatting.
 
     Examples
     --------
@@ -165,6 +194,11 @@ def family_data(slow: SlowView | None) -> dict:
     -------
     dict
 
+    Raises
+    ------
+    Nothing
+        Pure formatting.
+
     Examples
     --------
     >>> family_data(None)["name"]
@@ -180,6 +214,24 @@ def family_data(slow: SlowView | None) -> dict:
 def log_range(x: float, below: float, above: float, *, lo: float = -math.inf, hi: float = math.inf
               ) -> tuple[float, float]:
     """A log10 slider range around ``x``: ``(log10 x - below, log10 x + above)`` clipped to ``[lo, hi]``.
+
+    Parameters
+    ----------
+    x : float
+        > 0.
+    below, above : float
+        Decades below and above (rounded outwards to whole decades).
+    lo, hi : float
+        Bounds on log10.
+
+    Returns
+    -------
+    (float, float)
+
+    Raises
+    ------
+    ValueError
+        ``x <= 0``.
 
     Examples
     --------

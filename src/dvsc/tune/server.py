@@ -93,7 +93,9 @@ class TuneServer:
 
     Examples
     --------
-    >>> srv = start_server(TuneSession.load("examples/chapter5.toml"))
+    >>> import pathlib, tempfile
+    >>> from dvsc.project import write_template
+    >>> srv = start_server(TuneSession.load(write_template(pathlib.Path(tempfile.mkdtemp()) / "t.toml", plant="tf")))
     >>> srv.url.startswith("http://127.0.0.1:")
     True
     >>> srv.stop()
@@ -144,6 +146,15 @@ def start_server(session: TuneSession, *, port: int = 0, address: str = LOCAL) -
     ------
     InputError
         The port is in use, or the server does not start.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, urllib.request
+    >>> from dvsc.project import write_template
+    >>> srv = start_server(TuneSession.load(write_template(pathlib.Path(tempfile.mkdtemp()) / "t.toml", plant="tf")))
+    >>> b"/static/js/bokeh.min.js" in urllib.request.urlopen(srv.url).read()  # BokehJS from the server itself
+    True
+    >>> srv.stop()
     """
     # Bokeh is an optional dependency (extra "tune"): the server is where it is needed
     from bokeh.application import Application
@@ -207,6 +218,18 @@ def serve(session: TuneSession, *, port: int, open_browser: bool = True,
         The port is in use.
     KeyboardInterrupt
         Ctrl-C (after the server is stopped).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, threading, _thread
+    >>> from dvsc.project import write_template
+    >>> s = TuneSession.load(write_template(pathlib.Path(tempfile.mkdtemp()) / "t.toml", plant="tf"))
+    >>> threading.Timer(0.5, _thread.interrupt_main).start()  # Ctrl-C after 0.5 s
+    >>> try:
+    ...     serve(s, port=0, open_browser=False, say=lambda s: None)
+    ... except KeyboardInterrupt:
+    ...     print("stopped")
+    stopped
     """
     srv = start_server(session, port=port)
     say(f"dvsc tune: serving {session.path} at {srv.url} (Ctrl-C stops)")

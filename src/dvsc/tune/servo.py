@@ -113,7 +113,8 @@ def scenario_disturbances(spec: Any) -> tuple[tuple, str | None, tuple]:
 
 
 def dvsc_loop(plant: Any, design_plant: Any, observer: Any, G: Any, params: Any, *, feedforward: bool,
-              switching: str = "sat", disturbances: tuple = ()) -> ServoLoop:
+              switching: str = "sat", disturbances: tuple = (), input_blocks: tuple = (),
+              output_blocks: tuple = ()) -> ServoLoop:
     """The DVSC loop as implemented inside the boundary layer, around ``plant``.
 
     Parameters
@@ -132,6 +133,8 @@ def dvsc_loop(plant: Any, design_plant: Any, observer: Any, G: Any, params: Any,
     switching : {"sat", "sgn"}
     disturbances : tuple
         Disturbance models kept with the loop (for :func:`pes_panel`).
+    input_blocks, output_blocks : tuple of FixedBlock
+        The file's ``[[blocks]]``, part of the controller.
 
     Returns
     -------
@@ -155,7 +158,8 @@ def dvsc_loop(plant: Any, design_plant: Any, observer: Any, G: Any, params: Any,
     """
     m = design_plant
     k = implemented_controller((m.A, m.B, m.C), np.ravel(np.asarray(G, float)), K=params.K, phi=params.phi,
-                               observer=observer.observer, feedforward=bool(feedforward), switching=switching, ts=m.ts)
+                               observer=observer.observer, feedforward=bool(feedforward), switching=switching,
+                               input_blocks=input_blocks, output_blocks=output_blocks, ts=m.ts)
     return servo_loop((plant.A, plant.B, plant.C, plant.D), k, disturbances=disturbances, ts=plant.ts)
 
 
@@ -200,6 +204,11 @@ def margin_grid(omega: Any, ts: float) -> np.ndarray:
     Returns
     -------
     ndarray
+
+    Raises
+    ------
+    ValueError
+        ``omega`` not numbers.
 
     Examples
     --------
@@ -320,15 +329,19 @@ class PesPanel:
     note: str | None
 
 
-def pes_panel(loop: ServoLoop, *, tpi: float | None = None) -> PesPanel:
+def pes_panel(loop: ServoLoop, *, track_pitch: float | None = None, output: str = "pes",
+              combine: str = "rss") -> PesPanel:
     """The analytic PES of ``loop`` under its own disturbance models (:func:`dvsc.analysis.pes.pes_analysis`).
 
     Parameters
     ----------
     loop : ServoLoop
         Assembled with ``disturbances=``.
-    tpi : float, optional
-        Tracks per inch (output in inches), for % of the track pitch.
+    track_pitch : float, optional
+        In output units, for % of the track pitch (``1 / tpi`` for a plant in inches).
+    output : {"pes", "off_track"}
+    combine : {"rss", "linear"}
+        As :func:`dvsc.analysis.pes.pes_analysis` (the file's ``[pes]``).
 
     Returns
     -------
@@ -357,7 +370,7 @@ def pes_panel(loop: ServoLoop, *, tpi: float | None = None) -> PesPanel:
     nyq = 0.5 / loop.ts
     grid = np.linspace(0.0, nyq, SPECTRUM_POINTS + 1)[1:-1]
     try:
-        pa = pes_analysis(loop, tpi=tpi, freq_hz=grid)
+        pa = pes_analysis(loop, track_pitch=track_pitch, output=output, combine=combine, freq_hz=grid)
     except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
         return PesPanel(None, empty, empty, empty, None, None, None, f"PES could not be computed: {_first_line(exc)}")
     return PesPanel(pa, np.asarray(pa.freq_hz), np.asarray(pa.psd), np.asarray(pa.cumulative_three_sigma),

@@ -12,13 +12,21 @@ step and PES; the target filter is redesigned only when its weights move.
 Every update goes the way ``dvsc design`` goes: the settings become a
 design-file document (:func:`dvsc.tune.settings.settings_document`), the
 schema validates it (:func:`dvsc.project.parse_design`, so a bad setting
-gets the file's own message), and the pipeline designs from the parsed
-sections through the same argument builders (:mod:`dvsc.project.build`).
-A saved file therefore reproduces the tuned design exactly.
+gets the file's own message), and the design steps run on the parsed
+sections as ``dvsc design`` runs them: the target filter and the observer
+through :mod:`dvsc.project.api`'s own builders, the hyperplanes and their
+analysis through :mod:`dvsc.pipeline` with :mod:`dvsc.project.build`'s
+arguments. A saved file therefore reproduces the tuned design exactly.
+
+The servo sections of issue 10 (``[[disturbances]]``, ``[baseline]``,
+``[[blocks]]``, ``[pes]``), as :func:`dvsc.project.check_file` built them,
+feed the servo panels (:mod:`dvsc.tune.servo`); without them the noise of
+the file's scenarios does.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
@@ -29,30 +37,27 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import pipeline as P
-from .._format import db, num, quantity
-from .._fs import write_text_atomic
+from .._format import num, quantity
 from ..design import solve_constraints
 from ..errors import DesignFileError, DvscError, InputError
 from ..models.disturbances import as_disturbances
+from ..project import api as project_api
 from ..project.api import check_file
-from ..project.build import family_members, frequency_kwargs, hyperplane_kwargs, observer_kwargs, scenario_of, \
-    target_kwargs
+from ..project.build import family_members, frequency_kwargs, hyperplane_kwargs, scenario_of
+from ..project.build_servo import tuned_baseline
 from ..project.schema import parse_design
 from ..project.schema_loop import DEFAULT_TOLERANCE_DB
 from . import servo
 from .settings import NOMINAL, TuneSettings, settings_document, snap, weight_matrix
-from .tomlout import toml_text
-from .view import LAYER_SIGMAS, SlowView, TuneView
+from .savefile import save_design
+from .view import LAYER_SIGMAS, SlowView, TuneView, limit_warning
 
-__all__ = ["TuneSession", "tune_update", "tune_slow", "CACHE_SIZE", "FAR_RHO_FACTOR", "PLATEAU_DB",
-           "DEFAULT_STEP_SAMPLES"]
+__all__ = ["TuneSession", "tune_update", "tune_slow", "CACHE_SIZE", "FAR_RHO_FACTOR", "DEFAULT_STEP_SAMPLES"]
 
 #: Designs kept per cache (targets, hyperplanes, observers): a slider dragged back and forth hits them.
 CACHE_SIZE = 64
 #: The recovery limit check designs at rho * FAR_RHO_FACTOR (four decades more).
 FAR_RHO_FACTOR = 1e4
-#: Recovery errors within this many dB over those four decades of rho are a plateau: the limit is reached.
-PLATEAU_DB = 0.5
 #: Samples of the step when the file has no step scenario.
 DEFAULT_STEP_SAMPLES = 500
 
@@ -136,17 +141,38 @@ class TuneSession:
         else:
             self.step = P.Scenario("one-unit step (tuner)", "step", DEFAULT_STEP_SAMPLES * self.plant.ts, amplitude=1.0)
         self.notes: list[str] = []
-        if disturbances is None:
+        setup = getattr(check, "servo", None)  # the servo sections of issue 10 ([[disturbances]], [baseline], ...)
+        self.setup = setup
+        if disturbances is not None:
+            self.disturbances, self.pes_source = as_disturbances(disturbances), "given"
+        elif setup is not None and setup.disturbances:
+            self.disturbances, self.pes_source = tuple(setup.disturbances), "[[disturbances]]"
+        else:
             self.disturbances, self.pes_source, notes = servo.scenario_disturbances(spec)
             self.notes += list(notes)
-        else:
-            self.disturbances, self.pes_source = as_disturbances(disturbances), "given"
+        if setup is not None and setup.samples:
+            self.notes.append("sample-file disturbances (" + ", ".join(x.name for x in setup.samples) + ") are not "
+                              "in the tuner's analytic PES (dvsc design includes them)")
+        self.input_blocks = tuple(setup.input_blocks) if setup is not None else ()
+        self.output_blocks = tuple(setup.output_blocks) if setup is not None else ()
+        if self.input_blocks or self.output_blocks:
+            self.notes.append("the step is simulated without the fixed [[blocks]]; the implemented loop's |S|, "
+                              "margins and PES include them")
+        self.pes_options: dict[str, Any] = {"track_pitch": (setup.track_pitch if setup is not None else None) or (
+            1.0 / self.plant.tpi if self.plant.tpi else None)}
+        if setup is not None:
+            self.pes_options.update(output=setup.output, combine=setup.combine)
+        if baseline is None and setup is not None:
+            baseline = setup.baseline
+            b = getattr(spec, "baseline", None)
+            if baseline is None and b is not None and getattr(b, "tuned", False):
+                baseline = tuned_baseline(spec, self.plant, self.plant.ts)
         self.baseline = baseline
         h = spec.hyperplane
         self.tolerance_db = float(h.auto.tolerance_db) if h.method == "qltr" else DEFAULT_TOLERANCE_DB
         self.lock = threading.RLock()
-        self._targets, self._designs, self._observers = _Cache(), _Cache(), _Cache()
-        self._q0: Any = None
+        self._targets, self._designs, self._observers, self._baselines = _Cache(), _Cache(), _Cache(), _Cache()
+        self._kalman0: Any = None
         self._initial: TuneSettings | None = None
 
     @classmethod
@@ -173,20 +199,29 @@ class TuneSession:
     # ------------------------------------------------------------------
     # what the sliders mean
     # ------------------------------------------------------------------
-    def _target_of(self, spec: Any) -> Any:
-        key = repr(target_kwargs(spec.target))
-        return key, self._targets.get(key, lambda: P.design_target(self.plant, omega=self.omega,
-                                                                   **target_kwargs(spec.target)))
+    def _with(self, spec: Any) -> Any:
+        return dataclasses.replace(self.check, spec=spec)
 
-    def q0(self) -> Any:
-        """The process-noise weight that ``q_scale = 1`` means (the file's Q, or the Q its crossover search found)."""
-        if self._q0 is None:
+    def _target_of(self, spec: Any) -> Any:
+        # the target filter exactly as `dvsc design` makes it (dvsc.project.api), cached by the [target] section
+        key = repr(spec.target)
+        return key, self._targets.get(key, lambda: project_api._target(self._with(spec), self.omega))
+
+    def kalman0(self) -> tuple:
+        """``(G, Q, R)`` in design-file form that ``target = "kalman"``, ``q_scale = 1`` means.
+
+        The file's own weights for a Kalman target; for a crossover or disturbance target the weights
+        its design found (so that switching to "kalman" keeps the same filter until Q is moved).
+        """
+        if self._kalman0 is None:
             t = self.spec.source.get("target", {})
             if t.get("method") == "kalman":
-                self._q0 = t["Q"]
+                self._kalman0 = (t.get("G", "input"), t["Q"], float(t.get("R", 1.0)))
             else:
-                self._q0 = weight_matrix(self._target_of(self.spec)[1].Q)
-        return self._q0
+                d = self._target_of(self.spec)[1]
+                G = "input" if np.array_equal(d.G, self.plant.B) else [[float(x) for x in r] for r in d.G]
+                self._kalman0 = (G, weight_matrix(d.Q), float(d.R))
+        return self._kalman0
 
     def qd0(self) -> Any:
         """The LQR weight that ``rho = 1`` means with ``hyperplane = "lqr"`` (the file's Qd, else C'C)."""
@@ -233,8 +268,9 @@ class TuneSession:
             if h.method == "placement":
                 poles = tuple(complex(p) for p in h.poles)
             self._initial = TuneSettings(alpha=float(prm.alpha), rho=rho, phi=float(prm.phi), target=t.method,
-                                         q_scale=1.0, crossover=crossover, hyperplane=h.method, poles=poles,
-                                         augmentation=o.augmentation, feedforward=bool(o.feedforward))
+                                         q_scale=float(getattr(t, "q_scale", 1.0)), crossover=crossover,
+                                         hyperplane=h.method, poles=poles, augmentation=o.augmentation,
+                                         feedforward=bool(o.feedforward))
         return self._initial
 
     def document(self, s: TuneSettings) -> dict:
@@ -253,8 +289,8 @@ class TuneSession:
         InputError
             Settings that no design file can express.
         """
-        q0 = self.q0() if s.target == "kalman" else None
-        return settings_document(self.spec.source, s, dt=self.dt, q0=q0, qd0=self.qd0())
+        k0 = self.kalman0() if s.target == "kalman" else None
+        return settings_document(self.spec.source, s, dt=self.dt, kalman0=k0, qd0=self.qd0())
 
     def member_plant(self, name: str) -> Any:
         """The sampled plant of family member ``name`` (:data:`NOMINAL`: the file's plant)."""
@@ -303,16 +339,14 @@ class TuneSession:
         return self._designs.get(key, make)
 
     def _observer(self, spec: Any, tkey: str, target: Any) -> Any:
-        o = spec.observer
-        key = (tkey, repr(observer_kwargs(o, self.plant.ts)))
+        # the observer exactly as `dvsc design` makes it (dvsc.project.api: augmented gains, stability check)
+        key = (tkey, repr(spec.observer))
+        return self._observers.get(key, lambda: project_api._observer(self._with(spec), target))
 
-        def make() -> Any:
-            ob = P.design_observer(self.plant, target, **observer_kwargs(o, self.plant.ts))
-            if np.max(np.abs(ob.poles)) >= 1:
-                raise InputError(f"the augmented observer is unstable (pole magnitude {np.max(np.abs(ob.poles)):.4g})")
-            return ob
-
-        return self._observers.get(key, make)
+    def _baseline_panels(self, member: Any) -> tuple:
+        # the baseline does not move with the sliders: one loop per member plant
+        bl = servo.baseline_loop(member, self.baseline, disturbances=self.disturbances)
+        return servo.loop_panel(bl, self.omega), servo.pes_panel(bl, **self.pes_options) if self.disturbances else None
 
     def update(self, s: TuneSettings) -> TuneView:
         """Compute everything the fast plots and the readout show for settings ``s`` (:func:`tune_update`)."""
@@ -358,10 +392,12 @@ class TuneSession:
                 "a closed-loop pole on or outside the unit circle"
             warnings.append(f"closed loop UNSTABLE inside the boundary layer ({why}): its margins are not shown")
         ff = bool(spec.observer.feedforward)
-        same = s.member == NOMINAL and spec.observer.augmentation == "none"
+        same = s.member == NOMINAL and spec.observer.augmentation == "none" and not (
+            self.input_blocks or self.output_blocks)
         try:
             loop = servo.dvsc_loop(member, self.plant, observer, design.G, params, feedforward=ff,
-                                   switching=self.switching, disturbances=self.disturbances)
+                                   switching=self.switching, disturbances=self.disturbances,
+                                   input_blocks=self.input_blocks, output_blocks=self.output_blocks)
             lp = servo.loop_panel(loop, self.omega, margins=not same)
             view["sensitivity_db"] = lp.S_db
             view["implemented_margins"] = a.margins if same else lp.margins
@@ -376,12 +412,10 @@ class TuneSession:
         lap("implemented loop")
         if self.baseline is not None:
             try:
-                bl = servo.baseline_loop(member, self.baseline, disturbances=self.disturbances)
-                bp = servo.loop_panel(bl, self.omega)
+                bp, bpes = self._baselines.get(s.member, lambda: self._baseline_panels(member))
                 view["baseline_sensitivity_db"] = bp.S_db
                 view["baseline_margins"] = bp.margins
-                if self.disturbances:
-                    view["baseline_pes"] = servo.pes_panel(bl, tpi=self.plant.tpi)
+                view["baseline_pes"] = bpes
             except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
                 notes.append(f"baseline not available: {_first_line(exc)}")
         lap("baseline")
@@ -398,7 +432,7 @@ class TuneSession:
             notes.append(f"step not simulated: {_first_line(exc)}")
         lap("step")
         if loop is not None and self.disturbances:
-            pp = servo.pes_panel(loop, tpi=self.plant.tpi)
+            pp = servo.pes_panel(loop, **self.pes_options)
             view["pes"] = pp
             if pp.sigma_S is not None and pp.sigma_S > 0:
                 if params.phi < pp.sigma_S:
@@ -451,8 +485,8 @@ class TuneSession:
             rows = SlowView.member_rows(fam, self.step.duration)
             if not fam.all_stable:
                 bad = [m.name for m in fam.members if not m.stable]
-                warnings.append(f"UNSTABLE on {len(bad)} of {len(fam.members)} family members ({', '.join(bad[:3])}"
-                                f"{' ...' if len(bad) > 3 else ''})")
+                warnings.append(f"UNSTABLE on {len(bad)} of {len(fam.members)} family members ({'; '.join(bad[:3])}"
+                                f"{'; ...' if len(bad) > 3 else ''})")
         far_rho = far_err = None
         if stale():
             return None
@@ -466,66 +500,16 @@ class TuneSession:
             except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
                 notes.append(f"recovery at rho = {num(far_rho)} not computed: {_first_line(exc)}")
             if far_err is not None:
-                warnings += self._limit_warning(a.recovery_error_db, far_rho, far_err)
+                warnings += limit_warning(a.recovery_error_db, far_rho, far_err, self.tolerance_db,
+                                          self.check.diagnostics.zero_info)
         return SlowView(s, fam, rows or (), far_rho, far_err, tuple(warnings), tuple(notes), time.perf_counter() - t0)
-
-    def _limit_warning(self, err: float, far_rho: float, far_err: float) -> list[str]:
-        if err <= self.tolerance_db:
-            return []
-        zeros = [z for z in self.check.diagnostics.zero_info if z.outside_unit_circle]
-        e, t = db(err), db(self.tolerance_db)
-        if e == t:  # one decimal hides the difference: show it
-            e, t = f"{err:.4f} dB", f"{self.tolerance_db:.4f} dB"
-        if err - far_err < PLATEAU_DB:
-            cause = ("the plant's zero(s) outside the unit circle: " + "; ".join(z.explanation.split(":")[0]
-                                                                                 for z in zeros)) if zeros else \
-                "the plant (no zero outside the unit circle was found; see dvsc check)"
-            return [f"non-minimum-phase limit reached: the recovery error {e} stays above the tolerance {t} and a "
-                    f"1e4 times larger rho ({num(far_rho)}) gives {db(far_err)}; recovery is limited by {cause}"]
-        return [f"the recovery error {e} is above the tolerance {t}; a larger rho improves it ({db(far_err)} at "
-                f"rho = {num(far_rho)})"]
 
     # ------------------------------------------------------------------
     # save
     # ------------------------------------------------------------------
     def save(self, s: TuneSettings, path: str | Path, *, overwrite: bool = False) -> Path:
-        """Write settings ``s`` as a design file that ``dvsc design`` reproduces exactly.
-
-        Parameters
-        ----------
-        s : TuneSettings
-        path : str or Path
-            The new file (relative paths: next to the original file).
-        overwrite : bool
-            Replace an existing file (else an existing path is refused).
-
-        Returns
-        -------
-        Path
-            The file written (atomically, :func:`dvsc._fs.write_text_atomic`).
-
-        Raises
-        ------
-        InputError
-            ``path`` exists and ``overwrite`` is False, is the original file, or is not a ``.toml`` path.
-        DesignFileError
-            The settings are not a valid design file (the schema's messages).
-        """
-        p = Path(path).expanduser()
-        if not p.is_absolute():
-            p = Path(self.path).resolve().parent / p
-        if p.suffix != ".toml":
-            raise InputError(f"{p}: a design file name must end in .toml")
-        if p.resolve() == Path(self.path).resolve():
-            raise InputError(f"{p} is the file being tuned: save under another name")
-        if (p.exists() or p.is_symlink()) and not overwrite:
-            raise InputError(f"{p} exists: tick 'overwrite' to replace it")
-        doc = self.document(s)
-        parse_design(doc, str(p))
-        header = (f"Tuned with `dvsc tune` from {Path(self.path).name}: alpha = {s.alpha:g}, "
-                  + (f"rho = {s.rho:g}, " if s.hyperplane != "placement" else "") + f"phi = {s.phi:g}.\n"
-                  "`dvsc design` on this file reproduces the tuned design.")
-        return write_text_atomic(p, toml_text(doc, header=header))
+        """Write settings ``s`` as a design file that ``dvsc design`` reproduces exactly (:func:`save_design`)."""
+        return save_design(self, s, path, overwrite=overwrite)
 
     def default_save_path(self) -> Path:
         """``<stem>-tuned.toml`` next to the original file."""
@@ -582,9 +566,11 @@ def tune_slow(session: TuneSession, settings: TuneSettings) -> SlowView:
 
     Examples
     --------
-    >>> s = TuneSession.load("examples/chapter5.toml")
-    >>> sv = tune_slow(s, s.initial_settings())
-    >>> len(sv.rows), sv.far_rho
-    (9, 1e+18)
+    >>> import pathlib, tempfile
+    >>> from dvsc.project import write_template
+    >>> s = TuneSession.load(write_template(pathlib.Path(tempfile.mkdtemp()) / "t.toml", plant="tf"))
+    >>> sv = tune_slow(s, s.initial_settings())  # no [family]: no rows; the recovery at 1e4 times rho
+    >>> len(sv.rows), sv.far_rho, round(sv.far_error_db, 1), sv.warnings  # within the -20 dB tolerance: no warning
+    (0, 100000000.0, -33.2, ())
     """
     return session.slow(settings)

@@ -20,13 +20,13 @@ from ..errors import InputError
 
 __all__ = ["toml_text", "toml_value"]
 
-_BARE = re.compile(r"^[A-Za-z0-9_-]+$")
+_BARE = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def _key(k: str) -> str:
     if not isinstance(k, str):
         raise InputError(f"TOML keys are strings; got {k!r}")
-    return k if _BARE.match(k) else _string(k)
+    return k if _BARE.fullmatch(k) else _string(k)
 
 
 def _string(s: str) -> str:

@@ -18,12 +18,14 @@ import numpy as np
 from .._format import db, deg, num, percent, quantity, settling, yesno
 from .._result import Result
 
-__all__ = ["TuneView", "SlowView", "margin_text", "peak_text", "LAYER_SIGMAS"]
+__all__ = ["TuneView", "SlowView", "margin_text", "peak_text", "limit_warning", "LAYER_SIGMAS", "PLATEAU_DB"]
 
 #: The boundary layer should hold the sliding variable's noise: phi below
 #: LAYER_SIGMAS * sigma_S is "thinner than the noise" (issue 11.1's documented default, 4 sigma:
 #: S then stays inside the layer ~99.99 % of the time for Gaussian noise).
 LAYER_SIGMAS = 4.0
+#: Recovery errors within this many dB over four decades of rho are a plateau: the limit is reached.
+PLATEAU_DB = 0.5
 
 
 def margin_text(m: Any) -> tuple[str, str]:
@@ -36,6 +38,11 @@ def margin_text(m: Any) -> tuple[str, str]:
     Returns
     -------
     (str, str)
+
+    Raises
+    ------
+    Nothing
+        Pure formatting.
 
     Examples
     --------
@@ -67,6 +74,11 @@ def peak_text(m: Any) -> str:
     Returns
     -------
     str
+
+    Raises
+    ------
+    Nothing
+        Pure formatting.
 
     Examples
     --------
@@ -210,7 +222,7 @@ class TuneView(Result):
             out.append(("sigma_S / phi", num(r) if r is not None else "n/a"))
         else:
             why = self.pes.note if self.pes is not None and self.pes.note else \
-                "not available for this file (no scenario has noise: sensor_noise, noise or sinusoids)"
+                "not available for this file (no [[disturbances]], and no scenario has noise)"
             out += [("3-sigma PES", why), ("sigma_S / phi", why)]
         if self.baseline_margins is not None:
             gm, pm = margin_text(self.baseline_margins)
@@ -290,3 +302,49 @@ class SlowView(Result):
                 else "n/a",
             })
         return tuple(rows)
+
+
+def limit_warning(err: float, far_rho: float, far_err: float, tolerance_db: float, zero_info: Any) -> list[str]:
+    """The recovery-limit warning: above the tolerance, and either on a plateau (the limit) or improvable.
+
+    Parameters
+    ----------
+    err : float
+        Relative recovery error below the target crossover at the setting's rho (dB).
+    far_rho, far_err : float
+        A much larger rho and the error there.
+    tolerance_db : float
+    zero_info : sequence of ZeroInfo
+        The plant's classified zeros (:func:`dvsc.analysis.zeros.classify_zeros`).
+
+    Returns
+    -------
+    list of str
+        Empty when the error is within the tolerance.
+
+    Raises
+    ------
+    Nothing
+        Pure formatting.
+
+    Examples
+    --------
+    >>> limit_warning(-25.0, 1e18, -25.0, -20.0, ())
+    []
+    >>> limit_warning(-18.9, 1e18, -18.9, -20.0, ())[0][:40]
+    'non-minimum-phase limit reached: the rec'
+    """
+    if err <= tolerance_db:
+        return []
+    zeros = [z for z in zero_info if z.outside_unit_circle]
+    e, t = db(err), db(tolerance_db)
+    if e == t:  # one decimal hides the difference: show it
+        e, t = f"{err:.4f} dB", f"{tolerance_db:.4f} dB"
+    if err - far_err < PLATEAU_DB:
+        cause = ("the plant's zero(s) outside the unit circle: " + "; ".join(z.explanation.split(":")[0]
+                                                                             for z in zeros)) if zeros else \
+            "the plant (no zero outside the unit circle was found; see dvsc check)"
+        return [f"non-minimum-phase limit reached: the recovery error {e} stays above the tolerance {t} and a "
+                f"1e4 times larger rho ({num(far_rho)}) gives {db(far_err)}; recovery is limited by {cause}"]
+    return [f"the recovery error {e} is above the tolerance {t}; a larger rho improves it ({db(far_err)} at "
+            f"rho = {num(far_rho)})"]

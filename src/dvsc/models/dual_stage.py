@@ -1,0 +1,415 @@
+"""Dual-stage actuators (issue 17): a voice-coil motor and a piezoelectric microactuator moving one head.
+
+Each actuator is a continuous sum of second-order modes with its own gain,
+input delay (a fraction of a sample) and input unit::
+
+    y_a / u_a = gain * sum_i g_i / (s^2 + 2 zeta_i w_i s + w_i^2),   w_i = 2 pi f_i   (f_i = 0: g_i / s^2)
+
+realised block-diagonally (per mode its position and velocity contribution,
+``p' = v``, ``v' = -w^2 p - 2 zeta w v + gain g u``) and sampled by exact ZOH
+with its delay (:func:`dvsc.lti.c2d_delay`: the extra state ``u_a(k-1)``).
+The two discrete blocks sit side by side::
+
+    x = [x_vcm; x_pzt],   u = [u_vcm; u_pzt],
+    y   = C_v x_vcm + C_p x_pzt          head position (the shared, measured output)
+    y_p = C_p x_pzt                      PZT displacement (not measured: for the stroke limit)
+
+so ``C`` has the two rows ``("position", "pzt")`` and ``B`` two columns. The
+microactuator's stroke limit is a bound ``|y_p| <= stroke``
+(:attr:`DualStagePlant.stroke`, output units), enforced in simulation and
+reported as a 3-sigma fraction by :mod:`dvsc.analysis.mimo`.
+
+:func:`example_dual_stage` is the project's example: a VCM with a rigid body and
+six flexible modes (2.9-16.5 kHz), a PZT with three modes (21-46 kHz, above the
+Nyquist frequency of the 25 us sampling: they alias), a 0.4-sample VCM and a
+0.25-sample PZT delay, micrometre output, a 0.1 um track pitch and a
++-0.12 um stroke (PZT gain 20 nm/V).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .._result import Result
+from .._validate import as_positive, as_scalar
+from ..errors import InputError
+from ..lti import c2d, c2d_delay
+
+__all__ = ["Actuator", "DualStagePlant", "dual_stage_plant", "actuator_matrices", "example_vcm", "example_pzt",
+           "example_dual_stage", "OUTPUTS", "INPUTS"]
+
+#: Rows of :attr:`DualStagePlant.C`: the head position (measured) and the PZT displacement.
+OUTPUTS = ("position", "pzt")
+#: Columns of :attr:`DualStagePlant.B`.
+INPUTS = ("u_vcm", "u_pzt")
+
+
+def _mode(m: Any, owner: str, i: int) -> tuple[float, float, float]:
+    if isinstance(m, Mapping):
+        m = (m.get("gain"), m.get("frequency_hz"), m.get("damping"))
+    elif hasattr(m, "frequency_hz"):
+        m = (m.gain, m.frequency_hz, m.damping)
+    try:
+        g, f, z = m
+    except (TypeError, ValueError):
+        raise InputError(f"{owner}.modes[{i}] must be a (gain, frequency_hz, damping) triple or a mapping; "
+                         f"got {m!r}") from None
+    g = as_scalar(g, f"{owner}.modes[{i}].gain")
+    f = as_scalar(f, f"{owner}.modes[{i}].frequency_hz")
+    z = as_scalar(z, f"{owner}.modes[{i}].damping")
+    if f < 0 or z < 0:
+        raise InputError(f"{owner}.modes[{i}]: frequency_hz and damping must be >= 0; got {f:g} and {z:g}")
+    return g, f, z
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """One actuator: a sum of modes, an overall gain, an input delay and an input unit.
+
+    Parameters
+    ----------
+    name : str
+    modes : tuple of (gain, frequency_hz, damping)
+        Output units per input unit per s^2 (``frequency_hz = 0``: a rigid-body mode ``gain / s^2``).
+    gain : float
+        Overall factor on every mode (a family's gain perturbation), nonzero.
+    input_delay : float
+        Delay as a fraction of a sample, ``0 <= input_delay < 1``.
+    input_unit : str
+        ``"A"`` for a VCM current, ``"V"`` for a PZT voltage.
+
+    Examples
+    --------
+    >>> a = Actuator("pzt", ((0.02 * (2 * np.pi * 2e4) ** 2, 2e4, 0.03),), input_unit="V")
+    >>> round(a.dc_gain, 12), a.rigid
+    (0.02, False)
+    """
+
+    name: str
+    modes: tuple
+    gain: float = 1.0
+    input_delay: float = 0.0
+    input_unit: str = "A"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"actuator name must be a non-empty string; got {self.name!r}")
+        ms = tuple(_mode(m, self.name, i) for i, m in enumerate(self.modes))
+        if not ms:
+            raise InputError(f"{self.name}.modes must contain at least one mode")
+        object.__setattr__(self, "modes", ms)
+        g = as_scalar(self.gain, f"{self.name}.gain")
+        if g == 0:
+            raise InputError(f"{self.name}.gain must be nonzero")
+        object.__setattr__(self, "gain", g)
+        d = as_scalar(self.input_delay, f"{self.name}.input_delay")
+        if not 0.0 <= d < 1.0:
+            raise InputError(f"{self.name}.input_delay is a fraction of a sample, 0 <= input_delay < 1; got {d:g}")
+        object.__setattr__(self, "input_delay", d)
+        if not isinstance(self.input_unit, str):
+            raise InputError(f"{self.name}.input_unit must be a string such as 'A' or 'V'; got {self.input_unit!r}")
+
+    @property
+    def rigid(self) -> bool:
+        """Whether a mode is a rigid body (the actuator integrates twice)."""
+        return any(f == 0 for _, f, _ in self.modes)
+
+    @property
+    def dc_gain(self) -> float:
+        """Static gain (output units per input unit); ``inf`` with a rigid-body mode."""
+        if self.rigid:
+            return math.inf
+        return float(self.gain * sum(g / (2 * math.pi * f) ** 2 for g, f, _ in self.modes))
+
+    def perturbed(self, *, frequency: float = 1.0, damping: float = 1.0, gain: float = 1.0) -> "Actuator":
+        """The actuator with every mode frequency, every damping and the gain scaled (family members)."""
+        f, z, g = (as_positive(v, k) for v, k in ((frequency, "frequency"), (damping, "damping"), (gain, "gain")))
+        ms = tuple((gm * (f * f if fr > 0 else 1.0), fr * f, zt * z) for gm, fr, zt in self.modes)
+        return replace(self, modes=ms, gain=self.gain * g)
+
+
+def actuator_matrices(act: Actuator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous block-diagonal realisation ``(A, B, C)`` of an actuator (module docstring).
+
+    Parameters
+    ----------
+    act : Actuator
+
+    Returns
+    -------
+    A : (2k, 2k) ndarray
+    B : (2k, 1) ndarray
+    C : (1, 2k) ndarray
+
+    Raises
+    ------
+    InputError
+        ``act`` is not an :class:`Actuator`.
+
+    Examples
+    --------
+    >>> A, B, C = actuator_matrices(Actuator("vcm", ((1e9, 0.0, 0.0),)))
+    >>> A.tolist(), B.ravel().tolist()
+    ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1000000000.0])
+    """
+    if not isinstance(act, Actuator):
+        raise InputError(f"expected an Actuator; got {type(act).__name__}")
+    k = len(act.modes)
+    A, B, C = np.zeros((2 * k, 2 * k)), np.zeros((2 * k, 1)), np.zeros((1, 2 * k))
+    for i, (g, f, z) in enumerate(act.modes):
+        w = 2 * math.pi * f
+        A[2 * i, 2 * i + 1] = 1.0
+        if w:
+            A[2 * i + 1, 2 * i] = -w * w
+            A[2 * i + 1, 2 * i + 1] = -2 * z * w
+        B[2 * i + 1, 0] = act.gain * g
+        C[0, 2 * i] = 1.0
+    return A, B, C
+
+
+def _sample(act: Actuator, ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    A, B, C = actuator_matrices(act)
+    if act.input_delay > 0:
+        Ad, Bd = c2d_delay(A, B, ts, act.input_delay * ts)
+        return Ad, Bd, np.hstack([C, np.zeros((1, 1))])
+    Ad, Bd = c2d(A, B, ts)
+    return Ad, Bd, C
+
+
+@dataclass(frozen=True, repr=False)
+class DualStagePlant(Result):
+    """The sampled dual-stage plant (module docstring).
+
+    Attributes
+    ----------
+    A : (n, n) ndarray
+    B : (n, 2) ndarray
+        Columns :data:`INPUTS`.
+    C : (2, n) ndarray
+        Rows :data:`OUTPUTS`: head position and PZT displacement.
+    D : (2, 2) ndarray
+    ts : float
+    vcm, pzt : Actuator
+    n_vcm, n_pzt : int
+        Discrete states of each block (delay state included).
+    stroke : float or None
+        PZT stroke limit ``|y_p| <= stroke`` (output units).
+    track_pitch : float or None
+        Output units.
+    output_unit : str
+    state_names : tuple of str
+
+    Examples
+    --------
+    >>> p = example_dual_stage()
+    >>> p.B.shape, p.C.shape, p.n_vcm, p.n_pzt
+    ((22, 2), (2, 22), 15, 7)
+    """
+
+    _plot_kind: ClassVar[str | None] = None
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    ts: float
+    vcm: Actuator = field(repr=False)
+    pzt: Actuator = field(repr=False)
+    n_vcm: int
+    n_pzt: int
+    stroke: float | None = None
+    track_pitch: float | None = None
+    output_unit: str = "output units"
+    state_names: tuple = field(default=(), repr=False)
+
+    @property
+    def n(self) -> int:
+        """Number of discrete states."""
+        return int(self.A.shape[0])
+
+    @property
+    def head(self) -> np.ndarray:
+        """``(1, n)`` row of the head position (the measured output)."""
+        return self.C[:1]
+
+    @property
+    def pzt_row(self) -> np.ndarray:
+        """``(1, n)`` row of the PZT displacement."""
+        return self.C[1:2]
+
+    def block(self, which: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C, D)`` of one actuator alone (``"vcm"`` or ``"pzt"``), SISO, to its displacement."""
+        if which == "vcm":
+            s = slice(0, self.n_vcm)
+            return self.A[s, s], self.B[s, :1], self.C[:1, s], np.zeros((1, 1))
+        if which == "pzt":
+            s = slice(self.n_vcm, self.n)
+            return self.A[s, s], self.B[s, 1:], self.C[1:, s], np.zeros((1, 1))
+        raise InputError(f"which must be 'vcm' or 'pzt'; got {which!r}")
+
+    def perturbed(self, *, vcm: Mapping | None = None, pzt: Mapping | None = None) -> "DualStagePlant":
+        """A family member: :meth:`Actuator.perturbed` on either actuator, sampled again."""
+        v = self.vcm.perturbed(**dict(vcm or {}))
+        p = self.pzt.perturbed(**dict(pzt or {}))
+        return dual_stage_plant(v, p, ts=self.ts, stroke=self.stroke, track_pitch=self.track_pitch,
+                                output_unit=self.output_unit)
+
+    def statespace(self) -> Any:
+        """The discrete plant as a python-control ``StateSpace`` (inputs/outputs named)."""
+        import control  # ~1.3 s CPU to import (measured by the lead): only when a system object is asked for
+
+        return control.ss(self.A, self.B, self.C, self.D, self.ts, inputs=list(INPUTS), outputs=list(OUTPUTS))
+
+
+def dual_stage_plant(vcm: Actuator, pzt: Actuator, *, ts: float, stroke: float | None = None,
+                     track_pitch: float | None = None, output_unit: str = "output units") -> DualStagePlant:
+    """Sample two actuators and join them at the head position (module docstring).
+
+    Parameters
+    ----------
+    vcm, pzt : Actuator
+        The coarse (usually with a rigid-body mode) and the fine actuator.
+    ts : float
+        Sample time (s).
+    stroke : float, optional
+        PZT stroke limit (output units, > 0).
+    track_pitch : float, optional
+        Output units (> 0).
+    output_unit : str
+
+    Returns
+    -------
+    DualStagePlant
+
+    Raises
+    ------
+    InputError
+        Not two :class:`Actuator`, a bad ``ts``, ``stroke`` or ``track_pitch``.
+
+    Examples
+    --------
+    >>> v = Actuator("vcm", ((1e9, 0.0, 0.0),), input_delay=0.5)
+    >>> p = Actuator("pzt", ((0.02 * (2 * np.pi * 2e4) ** 2, 2e4, 0.03),), input_unit="V")
+    >>> d = dual_stage_plant(v, p, ts=25e-6, stroke=0.1)
+    >>> d.n, d.state_names[2], d.stroke
+    (5, 'vcm.u(k-1)', 0.1)
+    """
+    for a, k in ((vcm, "vcm"), (pzt, "pzt")):
+        if not isinstance(a, Actuator):
+            raise InputError(f"{k} must be an Actuator; got {type(a).__name__}")
+    ts = as_positive(ts, "ts")
+    st = None if stroke is None else as_positive(stroke, "stroke")
+    tp = None if track_pitch is None else as_positive(track_pitch, "track_pitch")
+    Av, Bv, Cv = _sample(vcm, ts)
+    Ap, Bp, Cp = _sample(pzt, ts)
+    nv, npz = Av.shape[0], Ap.shape[0]
+    n = nv + npz
+    A = np.zeros((n, n))
+    A[:nv, :nv], A[nv:, nv:] = Av, Ap
+    B = np.zeros((n, 2))
+    B[:nv, 0], B[nv:, 1] = Bv[:, 0], Bp[:, 0]
+    C = np.zeros((2, n))
+    C[0, :nv], C[0, nv:], C[1, nv:] = Cv[0], Cp[0], Cp[0]
+    names: list[str] = []
+    for a, nb in ((vcm, nv), (pzt, npz)):
+        for i, (_, f, _) in enumerate(a.modes):
+            names += [f"{a.name}.mode{i}.p ({f:g} Hz)", f"{a.name}.mode{i}.v"]
+        names += [f"{a.name}.u(k-1)"] * (nb - 2 * len(a.modes))
+    return DualStagePlant(A, B, C, np.zeros((2, 2)), ts, vcm, pzt, nv, npz, st, tp, str(output_unit), tuple(names))
+
+
+def _mode_list(rows: Sequence[tuple[float, float, float]]) -> tuple:
+    return tuple((g, f, z) for g, f, z in rows)
+
+
+def example_vcm(**changes: Any) -> Actuator:
+    """The example's voice-coil motor: rigid body (1e9 um/s^2/A) and six flexible modes, 0.4-sample delay.
+
+    Parameters
+    ----------
+    **changes
+        Fields of :class:`Actuator` to replace.
+
+    Returns
+    -------
+    Actuator
+
+    Raises
+    ------
+    InputError
+        A bad replacement value.
+
+    Examples
+    --------
+    >>> v = example_vcm()
+    >>> len(v.modes), v.input_unit, v.input_delay
+    (7, 'A', 0.4)
+    """
+    modes = _mode_list([(1.0e9, 0.0, 0.0), (2.5e8, 2900.0, 0.02), (-1.5e8, 5200.0, 0.015), (2.0e8, 7400.0, 0.02),
+                        (1.0e8, 10500.0, 0.01), (-0.8e8, 13800.0, 0.015), (0.6e8, 16500.0, 0.01)])
+    return replace(Actuator("vcm", modes, input_delay=0.4, input_unit="A"), **changes)
+
+
+def example_pzt(**changes: Any) -> Actuator:
+    """The example's microactuator: 20 nm/V static gain in three modes (21, 31, 46 kHz), 0.25-sample delay.
+
+    Parameters
+    ----------
+    **changes
+        Fields of :class:`Actuator` to replace.
+
+    Returns
+    -------
+    Actuator
+
+    Raises
+    ------
+    InputError
+        A bad replacement value.
+
+    Examples
+    --------
+    >>> p = example_pzt()
+    >>> len(p.modes), round(p.dc_gain, 6), p.input_unit
+    (3, 0.02, 'V')
+    """
+    w = [2 * math.pi * f for f in (21000.0, 31000.0, 46000.0)]
+    dc = (0.0185, 0.0025, -0.001)  # um/V per mode: sums to 0.02 um/V
+    modes = tuple((d * wi * wi, wi / (2 * math.pi), z) for d, wi, z in zip(dc, w, (0.03, 0.02, 0.02)))
+    return replace(Actuator("pzt", modes, input_delay=0.25, input_unit="V"), **changes)
+
+
+def example_dual_stage(*, ts: float = 25e-6, stroke: float = 0.12, track_pitch: float = 0.1) -> DualStagePlant:
+    """The example dual-stage plant (module docstring), micrometre output.
+
+    Parameters
+    ----------
+    ts : float
+        Sample time (s), 20-40 us in practice.
+    stroke : float
+        PZT stroke limit (um).
+    track_pitch : float
+        um.
+
+    Returns
+    -------
+    DualStagePlant
+
+    Raises
+    ------
+    InputError
+        Bad values.
+
+    Examples
+    --------
+    >>> p = example_dual_stage()
+    >>> p.ts, p.stroke, p.output_unit
+    (2.5e-05, 0.12, 'um')
+    """
+    return dual_stage_plant(example_vcm(), example_pzt(), ts=ts, stroke=stroke, track_pitch=track_pitch,
+                            output_unit="um")
