@@ -103,12 +103,15 @@ def as_vector(x: Any, name: str, *, size: int | None = None, finite: bool = True
     reject_text(x, name, "a numeric vector")
     try:
         a = np.asarray(x)
-        if a.dtype.kind in "USO" and a.dtype != object:
-            raise InputError(f"{name} must be a numeric vector; got text entries")
-        if np.iscomplexobj(a):
-            if np.any(np.imag(a) != 0):
-                raise InputError(f"{name} must be real; got complex entries")
-            a = np.real(a)
+    except (TypeError, ValueError):  # ragged lists and the like
+        raise InputError(f"{name} must be a numeric vector; got {_describe(x)}") from None
+    if a.dtype.kind in "USO" and a.dtype != object:
+        raise InputError(f"{name} must be a numeric vector; got text entries")
+    if np.iscomplexobj(a):
+        if np.any(np.imag(a) != 0):
+            raise InputError(f"{name} must be real; got complex entries")
+        a = np.real(a)
+    try:
         a = np.asarray(a, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a numeric vector; got {_describe(x)}") from None
