@@ -2,39 +2,38 @@
 
 It gathers the drawing primitives (:mod:`dvsc.report.primitives`: sigma and
 Bode plots, time responses, sliding function, phase planes) and every
-``plot_<kind>`` function of the per-layer drawing modules, so a result's
-``.plot()`` finds its drawing here by name. Importing it does not import
-matplotlib; each function does, when it draws.
+``plot_<kind>`` function of the per-layer drawing modules
+(``dvsc.report.draw_*``, found by name so that a new drawing module needs
+no edit here), so a result's ``.plot()`` finds its drawing here by name.
+Importing it does not import matplotlib; each function does, when it draws.
 """
 
 from __future__ import annotations
 
-from . import (
-    draw_analysis,
-    draw_design,
-    draw_examples,
-    draw_lti,
-    draw_pipeline,
-    draw_project,
-    draw_simulate,
-    primitives,
-)
-from .draw_analysis import *  # noqa: F401,F403
-from .draw_design import *  # noqa: F401,F403
-from .draw_examples import *  # noqa: F401,F403
-from .draw_lti import *  # noqa: F401,F403
-from .draw_pipeline import *  # noqa: F401,F403
-from .draw_project import *  # noqa: F401,F403
-from .draw_simulate import *  # noqa: F401,F403
+import importlib
+import pkgutil
+from pathlib import Path
+
+from . import primitives
 from .primitives import *  # noqa: F401,F403
 
-__all__ = [
-    *primitives.__all__,
-    *draw_lti.__all__,
-    *draw_design.__all__,
-    *draw_analysis.__all__,
-    *draw_simulate.__all__,
-    *draw_pipeline.__all__,
-    *draw_examples.__all__,
-    *draw_project.__all__,
-]
+__all__ = list(primitives.__all__)
+
+#: The drawing modules gathered here, in name order (``draw_analysis``, ``draw_campaign``, ...).
+DRAW_MODULES: tuple[str, ...] = tuple(
+    sorted(m.name for m in pkgutil.iter_modules([str(Path(__file__).parent)]) if m.name.startswith("draw_"))
+)
+
+
+
+def _gather() -> None:
+    for name in DRAW_MODULES:
+        mod = importlib.import_module(f"{__package__}.{name}")
+        for fn in mod.__all__:
+            if fn in globals() and globals()[fn] is not getattr(mod, fn):
+                raise ImportError(f"dvsc.report.plots: {fn} is defined by two drawing modules ({name} and another)")
+            globals()[fn] = getattr(mod, fn)
+            __all__.append(fn)
+
+
+_gather()
