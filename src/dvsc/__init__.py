@@ -23,6 +23,7 @@ _ERRORS = (
     "InfeasibleError",
     "SimulationError",
     "DesignFileError",
+    "AccuracyWarning",
 )
 
 __all__ = ["__version__", "errors", *_ERRORS]

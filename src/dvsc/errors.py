@@ -22,6 +22,7 @@ __all__ = [
     "InfeasibleError",
     "SimulationError",
     "DesignFileError",
+    "AccuracyWarning",
 ]
 
 
@@ -69,3 +70,23 @@ class DesignFileError(InputError):
         self.problems = list(problems)
         head = f"{path}: {len(self.problems)} problem(s)"
         super().__init__("\n".join([head, *("  - " + p for p in self.problems)]))
+
+
+class AccuracyWarning(UserWarning):
+    """A result was returned, but its a-posteriori error estimate exceeds what the routine promises.
+
+    :mod:`dvsc.lti` warns when the estimated norm-wise relative error of a
+    discretization exceeds 1e-12 (``dvsc.lti.expm.ACCURACY``, stricter than
+    ``dvsc._tol.ACCURACY_WARN``); the message gives the estimate.
+
+    Attributes
+    ----------
+    args : tuple
+        The message, as for every warning.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> issubclass(AccuracyWarning, UserWarning)
+    True
+    """
