@@ -15,11 +15,18 @@ export MPLBACKEND=Agg
 # small Riccati solves ~7x slower).
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 set +e
-.venv/bin/python -m pytest -n 2 -q "$@"
+# the test suite, then every docstring example of the library (run apart:
+# doctest collection over tests/ would import each conftest.py as a module)
+.venv/bin/python -m pytest -n 2 -q "$@" tests
 rc=$?
+.venv/bin/python -m pytest -n 2 -q --doctest-modules "$@" src/dvsc
+rc2=$?
 set -e
-if [ "$rc" -eq 5 ]; then
-  echo "no tests collected: failing" >&2
-  exit 1
-fi
-exit "$rc"
+for r in "$rc" "$rc2"; do
+  if [ "$r" -eq 5 ]; then
+    echo "no tests collected: failing" >&2
+    exit 1
+  fi
+done
+if [ "$rc" -ne 0 ]; then exit "$rc"; fi
+exit "$rc2"
