@@ -17,10 +17,17 @@ export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM
 set +e
 # the test suite, then every docstring example of the library (run apart:
 # doctest collection over tests/ would import each conftest.py as a module)
-.venv/bin/python -m pytest -n 2 -q "$@" tests
-rc=$?
-.venv/bin/python -m pytest -n 2 -q --doctest-modules "$@" src/dvsc
-rc2=$?
+# (arguments, if any, replace the default selection: e.g. tests/lti -x)
+if [ "$#" -gt 0 ]; then
+  .venv/bin/python -m pytest -n 2 -q "$@"
+  rc=$?
+  rc2=0
+else
+  .venv/bin/python -m pytest -n 2 -q tests
+  rc=$?
+  .venv/bin/python -m pytest -n 2 -q --doctest-modules src/dvsc
+  rc2=$?
+fi
 set -e
 for r in "$rc" "$rc2"; do
   if [ "$r" -eq 5 ]; then
