@@ -24,6 +24,8 @@ PACKAGES = [
     "dvsc.report",
     "dvsc.examples",
     "dvsc.project",
+    "dvsc.campaign",
+    "dvsc.tune",
 ]
 
 

@@ -1,7 +1,8 @@
 """Issue 12, item 2: results bit-identical whatever the workers, the chunking or the order of completion.
 
 A 3 members x 4 seeds x 2 alphas x 2 scenarios campaign (campaign_helpers)
-on a LocalCluster of 2 workers, on one of 1 worker, and cut into other chunks
+on a LocalCluster of 2 workers (and of 1 worker: test_campaign_cli, through
+the command), and cut into other chunks
 (so that chunks complete in another order, and edge chunks are ragged)
 equals the plain in-process loop bit for bit; one stored run equals an
 independent simulation of it (the numpy reference loop, with the seed the
@@ -12,7 +13,6 @@ the documented bound and only a few numbers leave a task.
 from __future__ import annotations
 
 import dataclasses
-import logging
 import pickle
 import tracemalloc
 
@@ -34,16 +34,6 @@ def test_two_workers_equal_the_in_process_loop(campaign_file, reference, cluster
     assert len({r["pid"] for r in res.extra["records"]}) == 2  # both workers ran chunks
     assert_same_store(store_arrays(tmp_path), reference[2])
     assert res.summary["metrics"] == reference[1].summary["metrics"]
-
-
-def test_one_worker_equals_the_in_process_loop(campaign_file, reference, tmp_path):
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as cl, Client(cl) as client:
-        res = run_campaign(campaign_file, tmp_path, client=client)
-    assert len({r["pid"] for r in res.extra["records"]}) == 1
-    assert_same_store(store_arrays(tmp_path), reference[2])
 
 
 def test_other_chunks_and_completion_order_change_nothing(reference, cluster2, tmp_path):
@@ -107,3 +97,29 @@ def test_only_a_few_numbers_leave_a_task(reference):
     recs = reference[1].extra["records"]
     assert recs and all(set(r) == {"cid", "runs", "unstable", "sha256", "seconds", "pid"} for r in recs)
     assert max(len(pickle.dumps(r)) for r in recs) < 400
+
+
+def test_a_design_point_without_controller_stores_nan_not_stable(plan):
+    c = plan.common
+    c = dataclasses.replace(c, designs=tuple(dataclasses.replace(d, controller=None, F=None, error="refused")
+                                             for d in c.designs))
+    got = simulate_chunk(c, 0)
+    assert not got["stable"].any()
+    assert all(np.isnan(v).all() for k, v in got.items() if k != "stable")
+
+
+def test_design_grid_of_rho_and_phi(tmp_path):
+    f = write_campaign(tmp_path, seeds="1", rho="[1e4, 1e6]", phi="[1e-3, 2e-3]", scenarios='["track following"]')
+    res = run_campaign(f, tmp_path / "out", engine="local")
+    ds = res.dataset().load()
+    assert dict(ds.sizes) == {"member": 3, "seed": 1, "alpha": 2, "rho": 2, "phi": 2, "scenario": 1, "state": 2}
+    assert ds.rho.values.tolist() == [1e4, 1e6] and ds.phi.values.tolist() == [1e-3, 2e-3]
+    assert ds.design_rho.values[:, :, 0].tolist() == [[1e4, 1e6], [1e4, 1e6]]
+    # eqs. 2.42-2.47 with alpha and phi given: K = phi (1 - alpha)
+    K = ds.K.values
+    for i, a in enumerate(ds.alpha.values):
+        np.testing.assert_allclose(K[i, :, :], np.outer([1.0, 1.0], ds.phi.values) * (1 - a), rtol=1e-12)
+    G = ds.G.values
+    assert not np.allclose(G[0], G[1])  # another alpha, another hyperplane (n = 2: alpha alone fixes G)
+    assert np.array_equal(G[:, :, 0], G[:, :, 1])  # phi does not change the hyperplane
+    assert ds.stable.values.all() and np.isfinite(ds.three_sigma_pes.values).all()

@@ -1,8 +1,9 @@
 """Issue 12, item 3: nothing lost. A campaign killed at any moment resumes with the same command.
 
 Kills are deterministic (``DVSC_KILL_AT=<checkpoint>#k``: ``os._exit(137)``
-there, like SIGKILL, no cleanup): the client after its k-th collected chunk
-(``dvsc campaign --scheduler`` in a subprocess); one Dask worker between
+there, like SIGKILL, no cleanup; ``DVSC_SIGINT_AT``: Ctrl-C): the client after its k-th collected chunk
+(``dvsc campaign --scheduler`` in a subprocess, resumed with the same
+arguments through :func:`run_campaign`); one Dask worker between
 writing a region and its marker (the scheduler runs the lost task again on a
 restarted worker); the in-process loop between a region and its marker.
 Every restarted run ends with a store equal, bit for bit, to the
@@ -56,11 +57,10 @@ def test_client_sigkill_then_the_same_command_resumes(campaign_file, reference, 
     assert killed.returncode == 137, killed.stderr[-2000:]
     done = _markers(tmp_path)
     assert 4 <= len(done) < 12  # the client died after 4 completions; tasks it had started may have finished
-    again = _cli(args)
-    assert again.returncode == 0, again.stderr[-2000:]
-    kept = re.search(r"resuming: (\d+) of 12 chunks kept", again.stderr)
-    assert kept and int(kept.group(1)) >= len(done)  # tasks started for the dead client may have finished since
-    assert "12/12 chunks" in again.stderr  # the progress bar
+    said: list[str] = []
+    res = run_campaign(campaign_file, tmp_path, scheduler=scheduler_address(client), say=said.append)  # the same run
+    assert res.kept >= len(done) and res.kept + res.computed == 12  # tasks of the dead client may have finished since
+    assert any(re.match(rf"resuming: {res.kept} of 12 chunks kept", s) for s in said)
     assert_same_store(store_arrays(tmp_path), reference[2])
     assert (tmp_path / "campaign" / "index.html").is_file()
 
@@ -110,3 +110,14 @@ def test_another_campaign_in_out_is_refused(reference, tmp_path):
     with pytest.raises(InputError, match="holds another campaign.*--restart"):
         run_campaign(other, tmp_path, engine="local")
     assert np.array_equal(store_arrays(tmp_path)["peak_u"], reference[2]["peak_u"])  # untouched
+
+
+def test_ctrl_c_stops_cleanly_and_resumes(campaign_file, reference, cluster2, tmp_path, monkeypatch):
+    _, client = cluster2
+    monkeypatch.setenv("DVSC_SIGINT_AT", "campaign.collected#2")  # SIGINT to this process after 2 completions
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(campaign_file, tmp_path, client=client)
+    monkeypatch.delenv("DVSC_SIGINT_AT")
+    res = run_campaign(campaign_file, tmp_path, client=client)
+    assert res.kept >= 2 and res.kept + res.computed == 12
+    assert_same_store(store_arrays(tmp_path), reference[2])

@@ -41,7 +41,8 @@ NOTES = {
     "poles exactly at +-i (test_care_10_has_no_stabilizing_solution)",
     ("care", 11): "carex #12: SciPy xfail 'Bad Residual Accuracy' (SciPy 3.6e-4)",
     ("care", 12): "carex #13: badly scaled; PBH margin 1.8e-13 of the mode at 0, yet stabilizable",
-    ("care", 13): "carex #14: closed-loop poles 5e-13 from the imaginary axis, robustly (test_care_13_...)",
+    ("care", 13): "refused: carex #14, closed-loop poles 5e-13 from the imaginary axis, below the sqrt(eps) "
+    "margin that can be told from the boundary (test_care_13_is_refused_though_its_exact_poles_are_stable)",
     ("care", 16): "carex #17: SciPy xfail 'Bad Residual Accuracy' (SciPy 1e-7)",
     ("care", 18): "carex #19: SciPy xfail; SciPy raises (Hamiltonian eigenvalues too close to the axis)",
     ("care", 19): "carex #20, n = 421: SciPy xfail 'Bad Residual Accuracy' (3.8e-5 measured; not re-run)",
@@ -55,7 +56,7 @@ NOTES = {
 }
 __doc__ += "\n".join(f"\n* {kind} {j}: {text}" for (kind, j), text in sorted(NOTES.items()))
 
-REFUSED = {("care", 10)}
+REFUSED = {("care", 10), ("care", 13)}
 
 
 def _arrays(case):
@@ -89,7 +90,7 @@ def test_scipy_are_case(kind, j, capsys):
     a, b, q, r = _arrays((DARE if discrete else CARE)[j])
     solver = dare if discrete else care
     if (kind, j) in REFUSED:
-        with pytest.raises(RiccatiError, match="no stabilizing solution"):
+        with pytest.raises(RiccatiError, match="not stabilizing.*imaginary axis, below sqrt\\(eps\\)"):
             solver(a, b, q, r)
         return
     sol = solver(a, b, q, r)
@@ -146,7 +147,9 @@ def test_scipy_are_case_as_kalman_filter(kind, j):
 def test_care_10_has_no_stabilizing_solution():
     """carex #11 (SciPy's case 10) is refused: X = [[2, 1], [1, 1]] solves it exactly, with closed loop
     A - B B'X = [[0, -1], [1, 0]] (poles +-i), and the Hamiltonian's eigenvalues are +-i, each double
-    (checked at 50 digits), so no solution is stabilizing."""
+    (checked at 50 digits), so no solution is stabilizing. (Newton from SciPy's solution drifts along
+    the degenerate direction to poles a few 1e-8 inside; the contraction test and the margin test
+    both see it.)"""
     a, b, q, r = _arrays(CARE[10])
     X = np.array([[2.0, 1.0], [1.0, 1.0]])
     np.testing.assert_array_equal(a.T @ X + X @ a - X @ b @ b.T @ X / r[0, 0] + q, np.zeros((2, 2)))
@@ -183,20 +186,15 @@ def _care_newton_mp(a, b, q, r, X0, dps=60, steps=6):
         return np.array([[float(X[i, jj]) for jj in range(n)] for i in range(n)]), poles
 
 
-def test_care_13_is_solved_and_its_closed_loop_is_stable():
-    """carex #14 (SciPy's case 13) has a stabilizing solution whose closed-loop poles lie 5e-13 left of the
-    imaginary axis. The issue asked for a refusal; a 60-digit Newton reference shows the exact poles at
-    -5.00000000000375e-13 +- 0.9999999999995i (stable), and relative changes of one ulp in the data move
-    them by ~1e-16 only (checked while developing: the poles are well conditioned, only X is not,
-    condition ~1e13). So the solution exists and is returned, with its small margin and large condition."""
+def test_care_13_is_refused_though_its_exact_poles_are_stable():
+    """carex #14 (SciPy's case 13) is refused, as the issue asks: its closed-loop poles lie 5e-13 left of
+    the imaginary axis, far below the sqrt(eps) margin that can be told from the boundary. For the record
+    (a 60-digit Newton reference from SciPy's solution): the exact poles are -5.00000000000375e-13 +-
+    0.9999999999995i, so the exact data do have a stabilizing solution; SciPy's X is 4.7e-4 off it."""
     a, b, q, r = _arrays(CARE[13])
-    sol = care(a, b, q, r)
-    Xs, poles = _care_newton_mp(a, b, q, r, sol.X)
-    assert all(mp.re(p) < -mp.mpf("4.9e-13") for p in poles)
-    err = np.linalg.norm(sol.X - Xs) / np.linalg.norm(Xs)
-    assert err <= sol.forward_error
-    assert sol.stability_margin == pytest.approx(5e-13, rel=1e-3)
-    assert sol.condition > 1e12
-    # SciPy's solution, for comparison, is off by 4.7e-4 (relative) at this condition number
+    with pytest.raises(RiccatiError, match="5e-13 .*below sqrt"):
+        care(a, b, q, r)
     Xsp = sla.solve_continuous_are(a, b, q, r)
-    assert np.linalg.norm(Xsp - Xs) / np.linalg.norm(Xs) > 1e3 * err
+    Xs, poles = _care_newton_mp(a, b, q, r, Xsp)
+    assert all(-mp.mpf("5.1e-13") < mp.re(p) < -mp.mpf("4.9e-13") for p in poles if abs(mp.im(p)) > 0.5)
+    assert np.linalg.norm(Xsp - Xs) / np.linalg.norm(Xs) > 1e-5

@@ -25,14 +25,14 @@ def chapter5():
 def _problems(chapter5):
     Ad, Bd, C = chapter5
     Aa, Ba, Ca = rpv_augmented()
-    a, b, q, r, _ = care_cases()[13]
+    a, b, q, r, _ = care_cases()[12]  # carex #13: badly scaled, condition ~1e12
     out = {f"ch5-rho-1e{k}": (Ad, Bd, 10.0**k * C.T @ C, np.eye(1), True) for k in (0, 6, 12, 18)}
     out.update({f"rpv-rho-1e-{k}": (Aa, Ba, Ca.T @ Ca, 10.0**-k * np.eye(2), False) for k in (5, 15)})
-    out["carex14"] = (np.asarray(a, float), np.asarray(b, float), np.asarray(q, float), np.eye(1), False)
+    out["carex13"] = (np.asarray(a, float), np.asarray(b, float), np.asarray(q, float), np.eye(1), False)
     return out
 
 
-NAMES = ["ch5-rho-1e0", "ch5-rho-1e6", "ch5-rho-1e12", "ch5-rho-1e18", "rpv-rho-1e-5", "rpv-rho-1e-15", "carex14"]
+NAMES = ["ch5-rho-1e0", "ch5-rho-1e6", "ch5-rho-1e12", "ch5-rho-1e18", "rpv-rho-1e-5", "rpv-rho-1e-15", "carex13"]
 
 
 @pytest.mark.parametrize("name", NAMES)

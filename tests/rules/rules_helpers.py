@@ -11,6 +11,7 @@ so simulation and the analytic covariance see the same statistics.
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 import scipy.signal
@@ -40,6 +41,35 @@ def rhp_design():
     return d, auto_design(d.plant, d.disturbances, track_pitch=d.track_pitch, rho_range=TEST_RHO_RANGE, refine=3)
 
 
+#: The servo-loop issue's resonant example (issue 10.7), read through dvsc.project.
+RESONANT_FILE = Path(__file__).resolve().parents[2] / "examples" / "resonant_drive.toml"
+
+
+@functools.lru_cache(maxsize=None)
+def file_problem(path: str = str(RESONANT_FILE)):
+    """(DemoProblem, family members, baseline) of a design file: plant, ``[[disturbances]]`` models, ``[pes]``.
+
+    Sample-sequence disturbances (the recorded torque) have no analytic model; they are left out of the
+    rules' design and of the simulation alike.
+    """
+    from dvsc.pipeline.rules_demo import DemoProblem
+    from dvsc.project.api import check_file
+    from dvsc.project.build import family_members
+    from dvsc.project.build_servo import tuned_baseline
+
+    chk = check_file(path)
+    spec, p, setup = chk.spec, chk.plant, chk.servo
+    base = setup.baseline if setup.baseline is not None or spec.baseline is None else tuned_baseline(spec, p, p.ts)
+    fam = tuple(family_members(spec)) if spec.family is not None else ()
+    return DemoProblem(p, tuple(setup.disturbances), setup.track_pitch, (), spec.name), fam, base
+
+
+@functools.lru_cache(maxsize=None)
+def file_design():
+    d, _, _ = file_problem()
+    return d, auto_design(d.plant, d.disturbances, track_pitch=d.track_pitch, rho_range=TEST_RHO_RANGE, refine=3)
+
+
 @functools.lru_cache(maxsize=None)
 def family_designs():
     """(problem, members, design without the family, design with it) at the fast target; stability floors only."""
@@ -58,6 +88,11 @@ def noise_samples(disturbances, n: int, ts: float, seed: int) -> dict:
     for d in as_disturbances(disturbances):
         if d.kind == "harmonic":
             x = d.sample(n, ts)
+        elif d.kind == "psd":  # Gaussian with the table's one-sided PSD: E|X_k|^2 = N^2 S(f_k) df / 2 (irfft)
+            f = np.fft.rfftfreq(n, ts)
+            c = n * np.sqrt(d.psd_at(f) / (n * ts)) / 2.0
+            c[0] = c[-1] = 0.0
+            x = np.fft.irfft(c * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)), n)
         else:
             m = d.discrete(ts)
             w = rng.standard_normal((n, m.B.shape[1]))

@@ -65,9 +65,13 @@ def test_rro_waveform_through_the_loop_matches_its_rms():
 
 def test_auto_phi_meets_the_constraints_and_does_not_depend_on_phi():
     d = [rro(50.0, [1e-3]), sensor_noise(1e-5)]
-    c = auto_phi(_plant(), [1e4, 1.0], -0.5, _Obs(), d)
+    c = auto_phi(_plant(), [1e4, 1.0], -0.5, _Obs(), d, layer_sigmas=4.0)
     p = c.parameters
     assert c.phi == pytest.approx(4.0 * c.stats.sigma_S, rel=1e-12) and c.rule == "sigmas"
+    dflt = auto_phi(_plant(), [1e4, 1.0], -0.5, _Obs(), d)  # default: the probability of a 4-sigma Gaussian layer
+    assert dflt.rule == "probability" and 1 - fraction_outside(dflt.phi, dflt.stats) == pytest.approx(
+        probability_of_sigmas(4.0), abs=1e-12)
+    assert dflt.phi < c.phi  # the RRO part of S has lighter tails than a Gaussian of the same variance
     assert max(p.residuals().values()) < 1e-14  # eqs. 2.42-2.44
     assert p.gamma > 0 and p.epsilon > 0 and p.K == pytest.approx(p.phi * 1.5)  # eqs. 2.45-2.46, K = phi (1 - alpha)
     c2 = auto_phi(_plant(), [1e4, 1.0], -0.5, _Obs(), d, probability=0.99)

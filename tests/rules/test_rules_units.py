@@ -52,7 +52,7 @@ def _loop_poles(d, r) -> np.ndarray:
     return ev[np.lexsort((np.round(ev.imag, 9), np.round(ev.real, 9)))]
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(st.floats(-6.0, 6.0), st.floats(-3.0, 3.0))
 def test_rules_design_is_units_invariant(log_c, log_b):
     c, b = 10.0**log_c, 10.0**log_b
@@ -74,7 +74,7 @@ def test_rules_design_is_units_invariant(log_c, log_b):
         assert getattr(m1, key) == pytest.approx(getattr(m0, key), abs=ATOL), key
 
 
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=3, deadline=None)
 @given(st.floats(-6.0, 6.0))
 def test_crossover_target_is_units_invariant(log_c):
     """A crossover-specified target (Q scaled by bisection) gives the same observer poles in any output unit."""

@@ -12,7 +12,8 @@ fraction of time outside the boundary layer, stable or not).
 module                      what
 ==========================  ====================================================
 :mod:`.load`                the file and its ``[campaign]``, every problem at once
-:mod:`.plan`                members, design points, scenarios, chunk grid, memory bound
+:mod:`.plan`                members, scenarios, chunk grid, memory bound
+:mod:`.designs`             the design points of the grid (alpha, rho, phi)
 :mod:`.scenarios`           what a run simulates; seeds from coordinates
 :mod:`.runs`                one chunk, as a Dask task runs it
 :mod:`.store`               the Zarr store (xarray), completion markers, verification

@@ -37,7 +37,18 @@ __all__ = ["Progress", "local_cluster", "connect", "execute", "check_workers", "
 
 
 class ChunkFailed(DvscError):
-    """A chunk's task raised (not a diverging run: a problem the simulator refuses); the message names the chunk."""
+    """A chunk's task raised (not a diverging run: a problem the simulator refuses); the message names the chunk.
+
+    Attributes
+    ----------
+    args : tuple
+        The message.
+
+    Examples
+    --------
+    >>> str(ChunkFailed("chunk (member 0:4, ...) failed: ..."))[:5]
+    'chunk'
+    """
 
 
 @dataclass(frozen=True)
@@ -99,12 +110,19 @@ def local_cluster(workers: int | None = None, *, dashboard: bool = True) -> tupl
     ------
     InputError
         ``workers`` not a positive integer.
-    """
-    from distributed import Client, LocalCluster  # optional dependency (the campaign extra); ~1 s to import
 
+    Examples
+    --------
+    >>> local_cluster(0)
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: --workers must be a positive integer; got 0
+    """
     n = len(os.sched_getaffinity(0)) if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InputError(f"--workers must be a positive integer; got {workers!r}")
+    from distributed import Client, LocalCluster  # optional dependency (the campaign extra); ~1 s to import
+
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=":0" if dashboard else None, silence_logs=logging.ERROR)
     return cluster, Client(cluster)
@@ -240,10 +258,10 @@ def execute(common: Common, todo: list[int], *, client: Any = None,
             nxt = next(pending, None)
             if nxt is not None:
                 ac.add(submit(nxt))
-    finally:
-        for f in ac.futures:
-            f.cancel()
-        client.cancel(shared)
+    finally:  # stop what is still queued (a task already running finishes: its region is the same anyway)
+        with ac.lock:  # the completions thread updates ac.futures
+            left = list(ac.futures)
+        client.cancel(left + [shared])
     return out
 
 

@@ -121,17 +121,22 @@ def load_campaign(path: str | Path) -> CampaignInput:
     p, doc, raw = read_design_bytes(path)
     hooked = "campaign" in getattr(DesignFile, "__pydantic_fields__", {})
     problems: list[str] = []
-    spec = None
-    rest = doc if hooked else {k: v for k, v in doc.items() if k != "campaign"}
-    try:
-        spec = parse_design(rest, p)
-    except DesignFileError as exc:
-        problems += list(exc.problems)
-    camp = getattr(spec, "campaign", None) if spec is not None else None
-    if not isinstance(camp, CampaignSpec):
+    spec = camp = None
+    if hooked:  # the root schema validates [campaign] with the rest (one parse, one list of problems)
+        try:
+            spec = parse_design(doc, p)
+            camp = spec.campaign
+        except DesignFileError as exc:
+            problems += list(exc.problems)
+        if "campaign" not in doc:
+            problems += _section(doc, p)[1]
+    else:
+        try:
+            spec = parse_design({k: v for k, v in doc.items() if k != "campaign"}, p)
+        except DesignFileError as exc:
+            problems += list(exc.problems)
         table, more = _section(doc, p)
         problems += more
-        camp = None
         if table is not None and spec is not None:
             got = {k: getattr(spec, k) for k in ("plant", "dvsc", "hyperplane", "scenarios", "observer")}
             if spec.family is not None:

@@ -14,8 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from .._format import num, percent, quantity
-from .._fs import dump_json, replace_dir, unique_names, write_text_atomic
+from .._fs import dump_json, replace_dir, write_text_atomic
 from ..report import html as H
+from ..report.draw_campaign import CAMPAIGN_MAX_BOXES
 from .summary import PERCENTILES
 
 __all__ = ["write_outputs", "FIGURES"]
@@ -49,12 +50,12 @@ def _metric_rows(doc: dict) -> list:
 
 def _figures(doc: dict) -> dict[str, str]:
     """File name -> caption of each figure."""
-    names = unique_names([f"factors {m}" for m in doc["metrics"]], ext=".png", reserved=("histograms.png",))
     out = {"histograms.png": "Distribution of each metric over all runs (vertical lines: 50, 95, 99.9 %)."}
-    if doc["factors"]:
-        for m in doc["metrics"]:
-            out[names[f"factors {m}"]] = (f"{m} at each value of every factor (boxes 25-75 %, whiskers 5-95 %, "
-                                          "dot: worst).")
+    if doc["factors"] and doc["metrics"]:
+        out["factors.png"] = ("Each metric (rows) at each value of every factor (columns): boxes 25-75 %, whiskers "
+                              "5-95 %, dot: worst" + (f"; at most {CAMPAIGN_MAX_BOXES} boxes per factor (the largest "
+                                                      "95th percentiles)" if any(len(v) > CAMPAIGN_MAX_BOXES for v in
+                                                                                  doc["axes"].values()) else "") + ".")
     return out
 
 
@@ -62,12 +63,10 @@ def _build_figures(doc: dict, files: dict[str, str]):
     from ..report.draw_campaign import plot_campaign_factors, plot_campaign_histograms
     from ..report.primitives import save_figure
 
-    metrics = list(doc["metrics"])
-
     def build(tmp: Path) -> None:
         save_figure(plot_campaign_histograms(doc, pyplot=False), tmp / "histograms.png")
-        for name, m in zip([f for f in files if f != "histograms.png"], metrics):
-            save_figure(plot_campaign_factors(doc, m, pyplot=False), tmp / name)
+        if "factors.png" in files:
+            save_figure(plot_campaign_factors(doc, pyplot=False), tmp / "factors.png")
 
     return build
 

@@ -5,15 +5,8 @@ Axes, in the store's order: ``member, seed, alpha, rho, phi, scenario``
 design point and one scenario: one task, one region of the store, one
 :func:`dvsc.simulate.simulate_batch` call of ``cm * cs`` trajectories
 (member-major). ``cs = min(seeds, chunk_size)`` and ``cm = chunk_size // cs``
-(at most the number of members).
-
-Design points are computed here, once, on the nominal design model: the
-target filter and the observer of the file, then for each alpha the
-hyperplanes of every rho (qLTR; "as designed" with ``rho = "auto"`` runs the
-auto-rho search per alpha), and the DVSC quantities with alpha and / or phi
-replaced (the other given values kept, as ``dvsc sweep`` does). A design point
-that cannot be designed is kept with its reason; its runs are stored as NaN
-and not stable.
+(at most the number of members). The design points come from
+:mod:`dvsc.campaign.designs`.
 
 Memory of one chunk in a worker (:func:`chunk_memory`, refused above
 ``campaign.max_chunk_memory_mb`` before any design work): the kernel keeps only
@@ -22,7 +15,15 @@ trajectory leaves it), plus the recorded series a metric needs: ``y`` for the
 settling time (step, seek, initial scenarios), the PES with ``keep_series``.
 Each recorded series costs ``2 x 8 x 64 ceil(T / 64) x (N + 1)`` bytes
 (kernel buffer and its copy, T runs of N steps), the settling time another
-``8 T N``; the rest is O(T) and O(N).
+``8 T N``, realized drive disturbances ``16 T N (2 + rate)``; the rest is O(T)
+and O(N).
+
+Bit-identical results: every run is independent in the kernel and seeded from
+its coordinates, so its values do not depend on its chunk - with one caveat
+checked here (:attr:`CampaignPlan.warnings`): the kernels skip the zero
+entries of the chunk's plant matrices (their union over the chunk) and may
+fuse multiply-adds, so members whose matrices have zeros in different places
+can change a run's last bits between chunkings.
 """
 
 from __future__ import annotations
@@ -36,9 +37,10 @@ import numpy as np
 
 from .._format import num
 from .._result import Result
-from ..errors import DesignFileError, DvscError
+from ..errors import DvscError
 from .load import CampaignInput
-from .scenarios import RunScenario, fixed_blocks, run_scenarios
+from .designs import DesignPoint, design_points, first_line, linear_stability, refuse
+from .scenarios import RunScenario, fixed_blocks, needs_realize, run_scenarios
 
 __all__ = ["DIMS", "DesignPoint", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid",
            "megabytes", "scenario_of_chunk"]
@@ -49,43 +51,6 @@ DIMS = ("member", "seed", "alpha", "rho", "phi", "scenario")
 _LANES = 64
 #: Fixed allowance for one chunk's small arrays (seeds, keys, summaries), bytes.
 _BASE_BYTES = 1 << 20
-
-
-@dataclass(frozen=True)
-class DesignPoint:
-    """The controller at one ``(alpha, rho, phi)`` of the grid.
-
-    Parameters
-    ----------
-    alpha, rho, phi : float
-        Coordinates (``rho`` is NaN for a hyperplane without a qLTR weight, and
-        for "as designed" with ``rho = "auto"``, whose rho is :attr:`design_rho`).
-    design_rho : float
-        The rho the hyperplane was designed with (NaN without one).
-    controller : DvscController or None
-        None when the point could not be designed (:attr:`error` says why).
-    F : ndarray or None
-        Equivalent feedback inside the boundary layer (eq. 4.2).
-    error : str or None
-
-    Examples
-    --------
-    >>> DesignPoint(-0.5, 1e4, 1e-3, 1e4, None, None, "no design").ok
-    False
-    """
-
-    alpha: float
-    rho: float
-    phi: float
-    design_rho: float
-    controller: Any
-    F: Any
-    error: str | None = None
-
-    @property
-    def ok(self) -> bool:
-        """Whether the point has a controller."""
-        return self.controller is not None
 
 
 @dataclass(frozen=True)
@@ -117,6 +82,9 @@ class Common:
     base_seed : int
     feedforward : bool
     actuator_block, sensor_block : LtiBlock or None
+    scenario_plants : dict
+        Scenario index -> the members as multirate plants, for realized input samples at
+        ``input_rate`` samples per period (:func:`dvsc.pipeline.servo_sim.sim_plants`).
 
     Examples
     --------
@@ -144,6 +112,11 @@ class Common:
     feedforward: bool
     actuator_block: Any = None
     sensor_block: Any = None
+    scenario_plants: Any = None
+
+    def plants_of(self, k: int) -> tuple:
+        """The simulated plants of scenario ``k`` (one per member)."""
+        return (self.scenario_plants or {}).get(k, self.plants)
 
     @property
     def grid(self) -> tuple[int, ...]:
@@ -240,6 +213,11 @@ def chunk_grid(M: int, S: int, chunk_size: int) -> tuple[int, int]:
     -------
     (int, int)
 
+    Raises
+    ------
+    ZeroDivisionError
+        ``S`` or ``chunk_size`` is 0 (the schema allows neither).
+
     Examples
     --------
     >>> chunk_grid(30, 4, 16), chunk_grid(3, 100, 16)
@@ -265,12 +243,17 @@ def chunk_memory(runs: int, steps: int, series: int, settling: bool) -> int:
     -------
     int
 
+    Raises
+    ------
+    TypeError
+        Non-numeric arguments.
+
     Examples
     --------
     >>> chunk_memory(256, 10_000, 0, False) == 1 << 20
     True
     >>> chunk_memory(64, 1000, 1, True)
-    2152272
+    2585600
     """
     padded = _LANES * math.ceil(runs / _LANES)
     rec = 2 * 8 * padded * (steps + 1) * series
@@ -280,16 +263,26 @@ def chunk_memory(runs: int, steps: int, series: int, settling: bool) -> int:
 def megabytes(n: float) -> str:
     """A size in bytes as megabytes, ``"2.15 MB"`` (:func:`dvsc._format.num`).
 
+    Parameters
+    ----------
+    n : float
+        Bytes.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        ``n`` is not a number.
+
     Examples
     --------
     >>> megabytes(2152272), megabytes(3.2e10)
     ('2.15 MB', '3.2e4 MB')
     """
     return f"{num(n / 1e6)} MB"
-
-
-def _refuse(path: str, key: str, text: str) -> DesignFileError:
-    return DesignFileError(path, [f"{path}: {key}: {text}"])
 
 
 def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
@@ -308,16 +301,19 @@ def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
         settle = "settling_time" in t.metrics and s.kind in ("step", "seek", "initial")
         series = int(settle) + int(t.keep_series)
         b = chunk_memory(T, n, series, settle)
+        if s.kind == "track-following" and needs_realize(inp.servo):  # per-run arrays: in, out, sensor, and a copy
+            rate = max([x.rate for x in inp.servo.samples if x.where == "input"] + [1])
+            b += 2 * 8 * T * n * (2 + rate)
         if b > worst:
             worst, why = b, (f"scenario {nm!r}: {T} runs x {n} steps"
                              + (", y recorded for settling_time" if settle else "")
                              + (", the PES kept (keep_series)" if t.keep_series else ""))
     limit = t.max_chunk_memory_mb * 1e6
     if worst > limit:
-        raise _refuse(spec.path, "campaign.chunk_size",
+        raise refuse(spec.path, "campaign.chunk_size",
                       f"one chunk needs ~{megabytes(worst)} in a worker ({why}); the limit is "
                       f"campaign.max_chunk_memory_mb = {num(t.max_chunk_memory_mb)}: lower campaign.chunk_size or "
-                      "the horizon" + (", or drop settling_time from campaign.metrics" if "settle" in why else ""))
+                      "the horizon" + (", or drop settling_time from campaign.metrics" if "settling_time" in why else ""))
     per_run = sum(1 if m == "stable" else 8 for m in t.metrics)
     store = camp.runs * per_run
     if t.keep_series:
@@ -343,98 +339,12 @@ def _members(inp: CampaignInput) -> tuple[list, list, list]:
         changes.append({})
     for m in fam:
         if m.plant.n != inp.plant.n:
-            raise _refuse(spec.path, "campaign.family", f"member {m.name!r} has {m.plant.n} states; the design "
+            raise refuse(spec.path, "campaign.family", f"member {m.name!r} has {m.plant.n} states; the design "
                           f"model has {inp.plant.n} (a member must have the nominal plant's order)")
         names.append(m.name)
         plants.append(m.plant)
         changes.append(dict(m.changes))
     return names, plants, changes
-
-
-def _first_line(exc: BaseException) -> str:
-    s = str(exc).strip()
-    return s.splitlines()[0] if s else type(exc).__name__
-
-
-def _design_points(inp: CampaignInput, say: Callable[[str], None]) -> tuple[tuple, Any, tuple]:
-    """Every design point of the grid (C order over alpha, rho, phi), the simulated observer, the three axes."""
-    from .. import pipeline as P  # design-time only
-    from ..design.control_law import equivalent_feedback
-    from ..project.build import frequency_kwargs, hyperplane_kwargs, observer_kwargs, target_kwargs
-    from ..simulate import DvscController
-
-    spec, plant, camp, params = inp.spec, inp.plant, inp.campaign, inp.parameters
-    h = spec.hyperplane
-    omega = P.frequency_grid(plant.ts, **frequency_kwargs(spec.frequency))
-    say("designing the target filter and the observer")
-    try:
-        target = P.design_target(plant, omega=omega, **target_kwargs(spec.target))
-        observer = P.design_observer(plant, target, **observer_kwargs(spec.observer, plant.ts))
-    except (DvscError, np.linalg.LinAlgError) as exc:
-        raise _refuse(spec.path, "target", f"the target filter / observer cannot be designed: {_first_line(exc)}") \
-            from exc
-    alphas = camp.alpha if camp.alpha is not None else (params.alpha,)
-    phis = camp.phi if camp.phi is not None else (params.phi,)
-    qltr = h.method == "qltr"
-    if camp.rho is not None:
-        rhos: tuple = camp.rho
-    elif qltr and h.rho != "auto":
-        rhos = (h.rho[0],)
-    else:
-        rhos = (math.nan,)
-    switching = spec.dvsc.switching
-    points = []
-    for a in alphas:
-        say(f"designing the hyperplanes for alpha = {a:g}")
-        designs: dict[float, tuple[Any, str | None, float]] = {}
-        for r in rhos:
-            try:
-                if qltr and math.isnan(r):  # "as designed" with rho = "auto"
-                    au = h.auto
-                    res = P.auto_rho(plant, target, a, omega=omega, tolerance_db=au.tolerance_db, rho_min=au.rho_min,
-                                     rho_max=au.rho_max, refine=au.refine, lqr_method=h.lqr_method)
-                    if res.rho is None:
-                        raise DvscError(res.message)
-                    designs[r] = (res.design, None, float(res.rho))
-                else:
-                    kw = hyperplane_kwargs(h, [r] if qltr else None)
-                    (d,) = P.design_hyperplanes(plant, target.H, a, **kw)
-                    designs[r] = (d, None, float(r) if qltr else math.nan)
-            except (DvscError, np.linalg.LinAlgError, ValueError) as exc:
-                designs[r] = (None, f"the hyperplane cannot be designed: {_first_line(exc)}", float(r))
-        for r in rhos:
-            for p in phis:
-                d, err, drho = designs[r]
-                ctrl = F = None
-                if d is not None:
-                    try:
-                        given = dict(spec.dvsc.given)
-                        if camp.alpha is not None:
-                            given["alpha"] = a
-                        if camp.phi is not None:
-                            given["phi"] = p
-                        prm = params if (camp.alpha is None and camp.phi is None) else P.dvsc_parameters(**given)
-                        G = np.ravel(np.asarray(d.G, float))
-                        ctrl = DvscController(plant.A, plant.B[:, 0], G, prm.K, prm.phi, switching)
-                        F = np.ravel(equivalent_feedback(plant.A, plant.B, G, prm.alpha))
-                    except (DvscError, np.linalg.LinAlgError, ValueError) as exc:
-                        ctrl, F, err = None, None, f"the DVSC quantities cannot be solved: {_first_line(exc)}"
-                points.append(DesignPoint(float(a), float(r), float(p), drho, ctrl, F, err))
-    return tuple(points), observer, (tuple(map(float, alphas)), tuple(map(float, rhos)), tuple(map(float, phis)))
-
-
-def _linear_stability(points: tuple, members: list, observer: Any, feedforward: bool) -> np.ndarray:
-    """``(designs, members)``: spectral radius of the loop inside the boundary layer below 1."""
-    from ..pipeline.family import inside_layer_loop  # design-time only (python-control)
-
-    out = np.zeros((len(points), len(members)), bool)
-    for i, d in enumerate(points):
-        if not d.ok:
-            continue
-        for j, m in enumerate(members):
-            Acl, _ = inside_layer_loop(m, d.F, observer, feedforward)
-            out[i, j] = bool(np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0)
-    return out
 
 
 def _pattern_warning(members: list) -> list[str]:
@@ -449,7 +359,7 @@ def _pattern_warning(members: list) -> list[str]:
 
 def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
                   say: Callable[[str], None] | None = None, free_bytes: int | None = None) -> CampaignPlan:
-    """Plan a campaign (module docstring): estimates first, then members, designs and scenarios.
+    r"""Plan a campaign (module docstring): estimates first, then members, designs and scenarios.
 
     Parameters
     ----------
@@ -471,9 +381,25 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     Raises
     ------
     DesignFileError
-        A chunk over the memory limit (with the estimate), a member of another order,
-        a target filter or observer that cannot be designed, a disturbance a campaign
-        cannot simulate.
+        A chunk over the memory limit (with the estimate), a store larger than
+        ``free_bytes``, a member of another order, a target filter or observer that
+        cannot be designed, a disturbance a campaign cannot simulate.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from dvsc.campaign.load import load_campaign
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "c.toml").write_text('[plant]\nkind = "tf"\nnum = [1]\nden = [1, 0, 0]\nts = 1e-3\n'
+    ...     '[target]\nmethod = "kalman"\nG = "input"\nQ = 1.0\n[dvsc]\nalpha = -0.5\ndt = 1e-3\nphi = 1e-3\n'
+    ...     '[hyperplane]\nmethod = "qltr"\nrho = [1e4]\n[[scenarios]]\nname = "s"\nkind = "step"\n'
+    ...     'amplitude = 1\nduration = 1.0\n[campaign]\nseeds = 64\nchunk_size = 64\nhorizon = 100.0\n'
+    ...     'max_chunk_memory_mb = 10\n')
+    >>> plan_campaign(load_campaign(d / "c.toml"), key="k", store=str(d / "s"), markers=str(d / "m"))
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.DesignFileError: ...: 1 problem(s)
+      - ...: campaign.chunk_size: one chunk needs ~155 MB in a worker (scenario 's': 64 runs x 100000 steps, y recorded for settling_time); the limit is campaign.max_chunk_memory_mb = 10: lower campaign.chunk_size or the horizon, or drop settling_time from campaign.metrics
     """
     from ..simulate import Plant
 
@@ -482,18 +408,24 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     t = camp.table
     chunk_bytes, store_bytes, steps = _estimates(inp)
     if free_bytes is not None and store_bytes > free_bytes:
-        raise _refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
+        raise refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
                       f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
     names, members, changes = _members(inp)
     try:
         scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
         act, sen = fixed_blocks(inp.servo, plant.ts)
     except DvscError as exc:
-        raise _refuse(spec.path, "campaign.scenarios", _first_line(exc)) from exc
-    points, observer, (alphas, rhos, phis) = _design_points(inp, say)
+        raise refuse(spec.path, "campaign.scenarios", first_line(exc)) from exc
+    points, observer, (alphas, rhos, phis) = design_points(inp, say)
     feedforward = bool(spec.observer.feedforward)
-    stable = None if (act is not None or sen is not None) else _linear_stability(points, members, observer,
+    stable = None if (act is not None or sen is not None) else linear_stability(points, members, observer,
                                                                                   feedforward)
+    multirate = {}
+    for k, sc in enumerate(scen):
+        if sc.input_rate > 1:
+            from ..pipeline.servo_sim import sim_plants  # exact sub-sampled plants (fractional delay)
+
+            multirate[k] = tuple(sim_plants(members, sc.input_rate))
     cm, cs = chunk_grid(len(names), len(camp.seeds), t.chunk_size)
     shape = (len(names), len(camp.seeds), len(alphas), len(rhos), len(phis), len(scen))
     common = Common(key=key, store=store, markers=markers, shape=shape, chunks=(cm, cs), ts=plant.ts,
@@ -502,7 +434,7 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
                     plants=tuple(Plant(m.A, m.B[:, 0], m.C[0], dt=m.ts) for m in members),
                     observer=observer.observer, designs=points, linear_stable=stable, scenarios=scen,
                     seeds=tuple(camp.seeds), base_seed=int(t.seed), feedforward=feedforward,
-                    actuator_block=act, sensor_block=sen)
+                    actuator_block=act, sensor_block=sen, scenario_plants=multirate or None)
     coords = {"member": list(names), "seed": list(camp.seeds), "alpha": list(alphas), "rho": list(rhos), "phi": list(phis),
               "scenario": [s.name for s in scen]}
     u_in = spec.plant.input_unit or "input units"
@@ -523,5 +455,10 @@ def scenario_of_chunk(common: Common, cid: int) -> RunScenario:
     Returns
     -------
     RunScenario
+
+    Raises
+    ------
+    ValueError
+        ``cid`` outside the chunk grid.
     """
     return common.scenarios[common.region(cid)[5].start]

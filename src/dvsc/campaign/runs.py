@@ -30,9 +30,9 @@ import numpy as np
 
 from .._faults import checkpoint
 from ..errors import SimulationError
-from ..simulate import LoopStructure, Recording, simulate_batch
+from ..simulate import Disturbances, LoopStructure, Recording, simulate_batch
 from .plan import Common
-from .scenarios import run_seed
+from .scenarios import realized_lanes, run_seed
 
 __all__ = ["simulate_chunk", "run_chunk", "SUMMARY_OF", "settling_times"]
 
@@ -83,32 +83,37 @@ def _lanes(common: Common, cid: int) -> tuple:
     return reg, members, seeds, d_index, common.scenarios[reg[5].start]
 
 
-def _simulate(common: Common, design: Any, sc: Any, plants: list, seeds: list, x0: Any, series: tuple) -> Any:
-    if len(plants) == 1:  # two identical lanes: the same per-plant kernel as in any larger chunk
-        plants, seeds = plants * 2, seeds * 2
-        x0 = None if x0 is None or np.ndim(x0) == 1 else np.vstack([x0, x0])
+def _simulate(common: Common, design: Any, sc: Any, lanes: dict, idx: list[int], series: tuple) -> Any:
+    """``simulate_batch`` of the lanes ``idx`` (per-lane plants, seeds, x0 and realized disturbances in ``lanes``)."""
+    if len(idx) == 1:  # two identical lanes: the same per-plant kernel as in any larger chunk
+        idx = idx * 2
+    x0 = lanes["x0"]
+    x0 = x0 if x0 is None or np.ndim(x0) == 1 else x0[idx]
+    dist = sc.disturbances
+    if lanes["realized"] is not None:
+        r = lanes["realized"]
+        dist = Disturbances(**{k: None if r[k] is None else r[k][idx] for k in ("input", "output", "sensor")},
+                            input_rate=sc.input_rate)
     st = LoopStructure(kind=sc.loop, feedforward=common.feedforward, reference=sc.reference, setpoint=sc.setpoint,
                        x0=x0, actuator_block=common.actuator_block, sensor_block=common.sensor_block)
-    return simulate_batch(plants, common.observer, design.controller, n_steps=sc.n_steps, ts=common.ts, seeds=seeds,
-                          structure=st, disturbances=sc.disturbances,
+    return simulate_batch([lanes["plants"][i] for i in idx], common.observer, design.controller, n_steps=sc.n_steps,
+                          ts=common.ts, seeds=[lanes["seeds"][i] for i in idx], structure=st, disturbances=dist,
                           recording=Recording(series=series, states=False, metric_start=common.metric_start),
                           threads=1)
 
 
-def _robust(common: Common, design: Any, sc: Any, plants: list, seeds: list, x0: Any, series: tuple,
-            lanes: list[int]) -> dict[int, Any]:
+def _robust(common: Common, design: Any, sc: Any, lanes: dict, series: tuple, idx: list[int]) -> dict[int, Any]:
     """Lane -> (summary dict, recorded rows) of the lanes that stayed finite; None for the others."""
-    sel_x0 = x0 if x0 is None or np.ndim(x0) == 1 else x0[lanes]
     try:
-        b = _simulate(common, design, sc, [plants[i] for i in lanes], [seeds[i] for i in lanes], sel_x0, series)
+        b = _simulate(common, design, sc, lanes, idx, series)
     except SimulationError:
-        if len(lanes) == 1:
-            return {lanes[0]: None}
-        h = len(lanes) // 2
-        return {**_robust(common, design, sc, plants, seeds, x0, series, lanes[:h]),
-                **_robust(common, design, sc, plants, seeds, x0, series, lanes[h:])}
+        if len(idx) == 1:
+            return {idx[0]: None}
+        h = len(idx) // 2
+        return {**_robust(common, design, sc, lanes, series, idx[:h]),
+                **_robust(common, design, sc, lanes, series, idx[h:])}
     out = {}
-    for j, i in enumerate(lanes):
+    for j, i in enumerate(idx):
         out[i] = ({k: v[j] for k, v in b.summary.items()}, {nm: getattr(b, nm)[j] for nm in series})
     return out
 
@@ -144,12 +149,15 @@ def simulate_chunk(common: Common, cid: int) -> dict[str, np.ndarray]:
         return out
     settle = "settling_time" in common.metrics and sc.settles
     series = (("y",) if settle else ()) + (("pes",) if common.keep_series else ())
-    plants = [common.plants[m] for m in members for _ in seeds]
-    lane_seeds = [run_seed(common.base_seed, s, sc.stream) for _ in members for s in seeds]
-    x0 = sc.x0
-    if x0 is not None and np.ndim(x0) == 2:  # one equilibrium per member
-        x0 = np.repeat(x0[members], cs, axis=0)
-    got = _robust(common, design, sc, plants, lane_seeds, x0, series, list(range(cm * cs)))
+    pl = common.plants_of(reg[5].start)
+    lanes = {"plants": [pl[m] for m in members for _ in seeds],
+             "seeds": [run_seed(common.base_seed, s, sc.stream) for _ in members for s in seeds],
+             "x0": sc.x0, "realized": None}
+    if sc.x0 is not None and np.ndim(sc.x0) == 2:  # one equilibrium per member
+        lanes["x0"] = np.repeat(sc.x0[members], cs, axis=0)
+    if sc.realize is not None:
+        lanes["realized"] = realized_lanes(sc.realize, lanes["seeds"], sc.n_steps, common.ts)
+    got = _robust(common, design, sc, lanes, series, list(range(cm * cs)))
     finite = np.array([got[i] is not None for i in range(cm * cs)])
     lin = np.ones(cm, bool) if common.linear_stable is None else common.linear_stable[d_index, members]
     for m in common.metrics:

@@ -8,7 +8,15 @@ Scenario kinds, as ``dvsc simulate`` runs them (:func:`dvsc.pipeline.run_scenari
 * ``initial``: regulation from ``initial_state`` or from the equilibrium with
   ``initial_output`` (per member: each member has its own equilibrium);
 * ``track-following``: regulation (``r = 0``) under the file's
-  ``[[disturbances]]`` (drive disturbances, :func:`drive_disturbances`).
+  ``[[disturbances]]`` (drive disturbances). RRO harmonics, white noise,
+  continuous shaping filters and sample files at the controller rate are
+  signals the kernel draws itself from the run's counter-based stream
+  (:func:`drive_disturbances`: no noise array). A file with a PSD table, a
+  discrete shaping filter or input samples at a faster rate is *realized*
+  instead, per run, exactly as ``dvsc design`` realizes its simulated PES
+  (:func:`dvsc.pipeline.servo_sim.realize`, seeded from the run's seed;
+  :func:`realized_lanes`): one array of ``steps`` values per entry point and
+  run, in the worker.
 
 The disturbances of ``[[scenarios.disturbances]]`` and ``sensor_noise`` are
 the scenario's own. In a campaign every random signal draws from the run's
@@ -31,7 +39,7 @@ from ..errors import InputError
 from ..simulate import Disturbances, LtiBlock, Samples, ShapedNoise, Sinusoids, WhiteNoise
 
 __all__ = ["RunScenario", "run_scenarios", "drive_disturbances", "fixed_blocks", "run_seed", "stream_id",
-           "SETTLING_KINDS"]
+           "SETTLING_KINDS", "needs_realize", "realized_lanes"]
 
 #: Scenario kinds with a set-point change or an initial error, for which a settling time is defined.
 SETTLING_KINDS = ("step", "seek", "initial")
@@ -56,6 +64,10 @@ class RunScenario:
     settle_tolerance : float
     stream : int
         The scenario's stream number in the run seeds (:func:`stream_id`).
+    realize : ServoSetup or None
+        Drive disturbances realized per run (:func:`realized_lanes`) instead of ``disturbances``.
+    input_rate : int
+        Input samples per controller period of the realized disturbances.
 
     Examples
     --------
@@ -73,6 +85,8 @@ class RunScenario:
     disturbances: Any
     settle_tolerance: float
     stream: int
+    realize: Any = None
+    input_rate: int = 1
 
     @property
     def settles(self) -> bool:
@@ -213,6 +227,83 @@ def fixed_blocks(setup: Any, ts: float) -> tuple[Any, Any]:
     return out[0], out[1]
 
 
+def needs_realize(setup: Any) -> bool:
+    """Whether the drive disturbances need the per-run realization (module docstring).
+
+    Parameters
+    ----------
+    setup : ServoSetup or None
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    AttributeError
+        ``setup`` is not a ServoSetup.
+
+    Examples
+    --------
+    >>> needs_realize(None)
+    False
+    """
+    if setup is None:
+        return False
+    bad = [m for m in setup.disturbances if getattr(m, "kind", None) == "psd"
+           or (getattr(m, "kind", None) == "filtered" and getattr(m, "dt", None) is not None)]
+    return bool(bad) or any(s.where == "input" and s.rate != 1 for s in setup.samples)
+
+
+def realized_lanes(setup: Any, seeds: list, n: int, ts: float) -> dict[str, np.ndarray | None]:
+    """Per run, a realization of the drive disturbances (:func:`dvsc.pipeline.servo_sim.realize`).
+
+    Run ``i`` is realized with ``setup.seed`` = the first 63 bits of ``seeds[i]``'s state.
+
+    Parameters
+    ----------
+    setup : ServoSetup
+    seeds : list of numpy.random.SeedSequence
+        One per run (:func:`run_seed`).
+    n : int
+        Steps.
+    ts : float
+
+    Returns
+    -------
+    dict
+        ``input`` ``(runs, n * rate)``, ``output`` and ``sensor`` ``(runs, n)``; None where every value is 0.
+
+    Raises
+    ------
+    InputError
+        What :func:`~dvsc.pipeline.servo_sim.realize` refuses.
+
+    Examples
+    --------
+    >>> from dvsc.models.disturbances import sensor_noise
+    >>> from dvsc.pipeline.servo_parts import ServoSetup
+    >>> r = realized_lanes(ServoSetup(disturbances=(sensor_noise(0.1),)), [run_seed(0, s, 1) for s in (0, 1)], 5, 1e-3)
+    >>> r["sensor"].shape, r["input"], bool(r["sensor"][0, 0] != r["sensor"][1, 0])
+    ((2, 5), None, True)
+    """
+    import dataclasses
+
+    from ..pipeline.servo_sim import realize  # scipy.signal: only for files that need it
+
+    rows: dict[str, list] = {"input": [], "output": [], "sensor": []}
+    for sq in seeds:
+        seed = int(sq.generate_state(1, np.uint64)[0] >> np.uint64(1))
+        got = realize(dataclasses.replace(setup, seed=seed), n, ts)
+        for k in rows:
+            rows[k].append(np.ravel(got[k]))
+    out: dict[str, np.ndarray | None] = {}
+    for k, v in rows.items():
+        a = np.array(v)
+        out[k] = a if np.any(a) else None
+    return out
+
+
 def _steps(duration: float, horizon: float | None, ts: float) -> int:
     return max(2, int(round((horizon if horizon is not None else duration) / ts)))
 
@@ -253,7 +344,12 @@ def run_scenarios(spec: Any, names: tuple, plant: Any, servo: Any, members: list
         s = spec.scenario(nm)
         n = _steps(s.duration, horizon, ts)
         ref, x0, r, loop = None, None, 0.0, "tracking"
-        if s.kind == "track-following":
+        realize, rate = None, 1
+        if s.kind == "track-following" and needs_realize(servo):
+            from ..pipeline.servo_sim import input_rate  # design-time only
+
+            dist, realize, rate = Disturbances(), servo, input_rate(servo)
+        elif s.kind == "track-following":
             dist = drive_disturbances(servo, ts, n)
         else:
             sc = scenario_of(s)
@@ -267,5 +363,6 @@ def run_scenarios(spec: Any, names: tuple, plant: Any, servo: Any, members: list
                 x0 = np.array(sc.initial_state, float)
             else:
                 x0 = np.array([equilibrium_state(m.A, m.B, m.C, sc.initial_output / scale) for m in members])
-        out.append(RunScenario(nm, s.kind, n, float(r), loop, ref, x0, dist, float(s.settle_tolerance), stream_id(nm)))
+        out.append(RunScenario(nm, s.kind, n, float(r), loop, ref, x0, dist, float(s.settle_tolerance), stream_id(nm),
+                               realize, rate))
     return tuple(out)

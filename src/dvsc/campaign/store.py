@@ -56,6 +56,11 @@ def campaign_key(file_sha256: str) -> str:
     str
         Hex SHA-256.
 
+    Raises
+    ------
+    TypeError
+        ``file_sha256`` is not text.
+
     Examples
     --------
     >>> len(campaign_key("0" * 64))
@@ -101,6 +106,11 @@ def create_store(plan: CampaignPlan, path: str | Path) -> Path:
     Returns
     -------
     Path
+
+    Raises
+    ------
+    OSError
+        ``path`` exists, or the folder cannot be written.
     """
     import dask.array as da  # optional dependencies (the campaign extra)
     import xarray as xr
@@ -148,6 +158,17 @@ def store_key(path: str | Path) -> str | None:
     Returns
     -------
     str or None
+
+    Raises
+    ------
+    ImportError
+        zarr is not installed (the campaign extra).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> store_key(tempfile.mkdtemp()) is None
+    True
     """
     import zarr
 
@@ -175,6 +196,11 @@ def write_region(store: str, region: tuple, arrays: dict[str, np.ndarray]) -> No
         One per axis of :data:`dvsc.campaign.plan.DIMS`.
     arrays : dict
         Variable -> values of the region's shape.
+
+    Raises
+    ------
+    ValueError
+        Arrays that do not fit the region or the store.
     """
     import xarray as xr
 
@@ -192,6 +218,11 @@ def digest(arrays: dict[str, np.ndarray]) -> str:
     Returns
     -------
     str
+
+    Raises
+    ------
+    TypeError
+        A value that is not an array.
 
     Examples
     --------
@@ -219,6 +250,11 @@ def write_marker(markers: str, cid: int, key: str, sha256: str, runs: int) -> No
     sha256 : str
         :func:`digest` of the region.
     runs : int
+
+    Raises
+    ------
+    OSError
+        The folder cannot be written.
     """
     write_text_atomic(Path(markers) / f"{int(cid)}.json",
                       dump_json({"chunk": int(cid), "key": key, "sha256": sha256, "runs": int(runs)}))
@@ -238,6 +274,11 @@ def verified_chunks(plan: CampaignPlan) -> tuple[set[int], list[int]]:
     -------
     (set of int, list of int)
         Verified chunk ids; ids whose marker was rejected.
+
+    Raises
+    ------
+    OSError
+        The store cannot be read.
     """
     import zarr
 
@@ -282,6 +323,20 @@ def open_results(path: str | Path) -> Any:
     Returns
     -------
     xarray.Dataset
+
+    Raises
+    ------
+    FileNotFoundError
+        No store there.
+
+    Examples
+    --------
+    >>> import tempfile, numpy as np, xarray as xr
+    >>> p = tempfile.mkdtemp() + "/s.zarr"
+    >>> xr.Dataset({"peak_u": (("member",), np.ones(2))}).to_zarr(p, consolidated=False) is not None
+    True
+    >>> open_results(p).peak_u.values.tolist()
+    [1.0, 1.0]
     """
     import xarray as xr
 

@@ -52,6 +52,11 @@ def percentile(s: np.ndarray, q: float) -> float | None:
     -------
     float or None
 
+    Raises
+    ------
+    IndexError
+        Not a 1-D array.
+
     Examples
     --------
     >>> percentile(np.array([1.0, 2.0, 3.0, 4.0]), 50.0), percentile(np.array([1.0, np.inf]), 99.9)
@@ -72,6 +77,19 @@ def percentile(s: np.ndarray, q: float) -> float | None:
 
 def headline_metric(metrics: tuple) -> str | None:
     """The metric that ranks members: the first of :data:`HEADLINE_ORDER` among ``metrics``.
+
+    Parameters
+    ----------
+    metrics : tuple of str
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    TypeError
+        ``metrics`` is not a container.
 
     Examples
     --------
@@ -145,6 +163,11 @@ def summarise(values: dict[str, np.ndarray], coords: dict, units: dict, *, desig
     Returns
     -------
     dict
+
+    Raises
+    ------
+    ValueError
+        Arrays whose shapes do not match ``coords``.
 
     Examples
     --------

@@ -7,6 +7,10 @@ its time in Python-level dispatch (``np.linalg.eigh`` of an 8 x 8 matrix:
 17 us against ``dgeev`` 9.8 us; measured on the project's 2-core machine),
 so the engine calls the LAPACK routines SciPy ships directly. Each wrapper
 checks LAPACK's ``info`` and turns a failure into a typed error.
+
+The engine's hot loop calls the f2py routines below (``dsyevd``, ``dgesv``)
+itself and checks ``info`` there: a wrapper's own Python call frame is
+~0.15 us, about 3 % of an 8 x 8 ``dsyevd``.
 """
 
 from __future__ import annotations
@@ -16,15 +20,24 @@ from scipy.linalg import lapack as _lp
 
 from ..errors import NumericalError
 
-__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_inverse", "rcond", "cholesky", "balance"]
+__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_factor_solve", "lu_inverse", "rcond", "cholesky", "balance",
+           "dsyevd", "eigh_failed"]
+
+#: the raw f2py routine (``w, v, info = dsyevd(M)``); check ``info`` with :func:`eigh_failed`
+dsyevd = _lp.dsyevd
 
 
 def eigh(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (ascending) and orthonormal eigenvectors of the symmetric ``M`` (upper triangle used)."""
     w, v, info = _lp.dsyevd(M)
     if info != 0:
-        raise NumericalError(f"symmetric eigendecomposition failed (LAPACK dsyevd info = {info})")
+        raise eigh_failed(info)
     return w, v
+
+
+def eigh_failed(info: int) -> NumericalError:
+    """The error for a nonzero ``info`` of :data:`dsyevd`."""
+    return NumericalError(f"symmetric eigendecomposition failed (LAPACK dsyevd info = {info})")
 
 
 def eigvals(M: np.ndarray) -> np.ndarray:
@@ -51,6 +64,17 @@ def lu_solve(f: np.ndarray, piv: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if info != 0:  # pragma: no cover - only for malformed arguments
         raise NumericalError(f"triangular solve failed (LAPACK dgetrs info = {info})")
     return x
+
+
+def lu_factor_solve(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """``(f, piv, x, info)``: the factors of :func:`lu` and the solution for one right-hand side (``dgesv``).
+
+    One LAPACK call instead of :func:`lu` and :func:`lu_solve` (the same
+    ``dgetrf`` + ``dgetrs``, so the same numbers); ``x`` means nothing when
+    ``info > 0`` (an exact zero pivot).
+    """
+    f, piv, x, info = _lp.dgesv(M, rhs)
+    return f, piv, x, int(info)
 
 
 def lu_inverse(f: np.ndarray, piv: np.ndarray) -> np.ndarray:

@@ -36,7 +36,7 @@ from .._validate import SystemData, as_positive, as_system
 from ..errors import InfeasibleError, InputError
 from ..lti.freqresp import freqresp
 from .baseline import BaselineController, pid, tune_pid
-from .blocks import FixedBlock, notch
+from .blocks import FixedBlock, discrete_block, notch
 
 __all__ = ["DualBaseline", "decoupled_baseline", "tune_vcm", "tune_pzt", "auto_notches", "tune_dual_baseline",
            "aliased_hz", "CONVENTIONS", "NOTCH_MARGIN_DB"]
@@ -202,8 +202,12 @@ def tune_vcm(plant: Any, crossover_hz: float, *, phase_margin_deg: float = 40.0,
 
 
 def tune_pzt(plant: Any, crossover_hz: float, *, modes_hz: Sequence[float] = (), margin_db: float = NOTCH_MARGIN_DB,
-             ts: float | None = None, name: str = "PZT integral") -> BaselineController:
+             nyquist_zero: bool = True, ts: float | None = None, name: str = "PZT integral") -> BaselineController:
     """The PZT law: ``C_p = k ts z/(z - 1)`` (backward-Euler integral) with ``|P_p C_p| = 1`` at the crossover.
+
+    With ``nyquist_zero`` the law ends with the average ``(1 + z^-1)/2`` (a zero at ``z = -1``):
+    the integral law keeps a gain ``k ts / 2`` up to Nyquist, where the PZT's main mode aliases to, and
+    the zero removes it there (phase cost ``pi f ts``: 11 deg at 2.5 kHz with 25 us).
 
     Parameters
     ----------
@@ -213,6 +217,7 @@ def tune_pzt(plant: Any, crossover_hz: float, *, modes_hz: Sequence[float] = (),
     modes_hz : sequence of float
         Mode frequencies (candidates for notches).
     margin_db : float
+    nyquist_zero : bool
     ts : float, optional
     name : str
 
@@ -241,16 +246,22 @@ def tune_pzt(plant: Any, crossover_hz: float, *, modes_hz: Sequence[float] = (),
         raise InputError(f"crossover_hz = {fc:g} must be below the Nyquist frequency {0.5 / step:g} Hz")
     wc = np.array([2 * np.pi * fc])
     blocks: tuple[FixedBlock, ...] = ()
-    for _ in range(_NOTCH_ROUNDS + 1):
+    if nyquist_zero:
+        blocks = (discrete_block(([0.5, 0.5], [1.0, 0.0]), step, name="Nyquist zero"),)
+    def law(blocks: tuple) -> BaselineController:
         unit = pid(0.0, 1.0, 0.0, step, discretization="backward", blocks=blocks, name=name)
-        k = 1.0 / float(np.abs(_loop(s, unit, wc))[0])
-        c = pid(0.0, k, 0.0, step, discretization="backward", blocks=blocks, name=name)
+        return pid(0.0, 1.0 / float(np.abs(_loop(s, unit, wc))[0]), 0.0, step, discretization="backward",
+                   blocks=blocks, name=name)
+
+    c = law(blocks)
+    for _ in range(_NOTCH_ROUNDS):
         more = auto_notches(s, c, [f for f in modes_hz if not any(abs(aliased_hz(f, step) -
                             b.parameters.get("center_hz", -1.0)) < 1.0 for b in blocks)],
                             crossover_hz=fc, margin_db=margin_db)
         if not more:
             break
         blocks = blocks + more
+        c = law(blocks)
     pm = 180.0 + float(np.angle(_loop(s, c, wc)[0], deg=True))
     pm = (pm + 180.0) % 360.0 - 180.0
     return replace(c, parameters={**c.parameters, "crossover_hz": fc, "phase_margin_deg": pm, "rule": "tune_pzt"})

@@ -46,23 +46,30 @@ is evaluated accurately (the metric coordinates have condition number
 Engine
 ------
 One implementation, in numpy and direct LAPACK calls
-(:mod:`dvsc.design._lapack`). At the sizes of these problems the cost is
-Python-level dispatch, so everything that does not depend on ``Qd`` and
-``R`` lives in :class:`Plant` and :class:`Constraint` (built once per call,
-or once per grid through :class:`dvsc.design.weight.PreparedPlant`), ``W``
-stays in factored form (``W = U diag(s) U'``, rank 2), and a first-order
-finish saves the last eigendecomposition when it is exact to rounding: if
-no eigenvalue of ``Xd - lam W`` can change sign over the final Newton step
-``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the second-order
-terms (at most ``dl^2 / (2 min |d|)``) are below the rounding level, the
-projection at ``lam + dl`` is the first-order update of the current
-eigendecomposition. Eigenvalues at rounding level in the common null space
-of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are inert and
-left out of that test. On the benchmark's 19 problems this takes the dual
-steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A neighbouring
-problem's multiplier can start the iteration (``start=``; along a ``rho``
-grid it saved 15 % of the steps on random plants, along ``alpha`` it does
-not help and the least-squares start is kept). A compiled
+(:mod:`dvsc.design._lapack`). At the sizes of these problems (``n`` of a
+few to a few tens) the cost is Python-level dispatch, not arithmetic: an
+8 x 8 ``dsyevd`` is ~5 us, and every other numpy call 0.3-1 us. So
+everything that does not depend on ``Qd`` and ``R`` lives in :class:`Plant`
+and :class:`Constraint` (built once per call, or once per grid through
+:class:`dvsc.design.weight.PreparedPlant`), ``W`` stays in factored form
+(``W = U diag(s) U'``, rank 2), and the code is written for few calls:
+``ndarray.dot`` instead of the ``@`` operator (0.3 us against 0.8-0.9 us for
+an 8 x 8 product: ``matmul`` is a generalised ufunc with its own dispatch),
+Python floats for scalars and lists for the sorted eigenvalues, ``dgesv``
+for factor-and-solve in one call, ``dsyevd`` called without a wrapper, and
+reductions (``sum``, ``max``: ~1 us each) replaced by dot products. A
+first-order finish saves the last eigendecomposition when it is exact to
+rounding: if no eigenvalue of ``Xd - lam W`` can change sign over the final
+Newton step ``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the
+second-order terms (at most ``dl^2 / (2 min |d|)``) are below the rounding
+level, the projection at ``lam + dl`` is the first-order update of the
+current eigendecomposition. Eigenvalues at rounding level in the common null
+space of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are
+inert and left out of that test. On the benchmark's 19 problems this takes
+the dual steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A
+neighbouring problem's multiplier can start the iteration (``start=``;
+along a ``rho`` grid it saved 15 % of the steps on random plants, along
+``alpha`` it does not help and the least-squares start is kept). A compiled
 (numba) version of the whole computation was measured at 99x cvxpy, but its
 cold compile took 47-56 s on the 2-core machine under load (the bound asked
 for is ~5 s), so numpy is the one engine; ``benchmarks/bench_hyperplane.py``
@@ -72,6 +79,7 @@ times it against cvxpy/Clarabel.
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 
 import numpy as np
 
@@ -119,6 +127,8 @@ _TIE_ULPS = 1.0
 _HALVES = np.array([[0.5, 0.5], [0.5, -0.5]])
 _SIGNS = np.array([1.0, -1.0])
 _IDENTITIES: dict[int, np.ndarray] = {}
+_ONES: dict[int, np.ndarray] = {}
+_dsyevd = _lapack.dsyevd
 
 
 def _identity(n: int) -> np.ndarray:
@@ -130,13 +140,26 @@ def _identity(n: int) -> np.ndarray:
     return eye
 
 
+def _norm1(M: np.ndarray) -> float:
+    """``||M||_1`` (largest absolute column sum) as a product with a shared ones vector (a reduction costs 1 us)."""
+    n = M.shape[0]
+    ones = _ONES.get(n)
+    if ones is None:
+        ones = _ONES[n] = np.ones(n)
+        ones.setflags(write=False)
+    return max(ones.dot(abs(M)).tolist())
+
+
 def scaling(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact power-of-two state scaling ``x = T x_s`` balancing ``[[A, b], [0, 0]]`` (LAPACK gebal).
 
     Centred so that the geometric mean of ``T`` is a power of two near 1. The
     designs do not depend on the state coordinates, so any exact scaling would
     give the same answer; this one makes the matrices the solvers see
-    comparable in size.
+    comparable in size. (The same numbers as
+    :func:`dvsc.lti.scaling.state_scaling_unchecked` ``(A, b[:, None])``, in
+    5 us against its 22 us, measured: it serves complex data and output
+    matrices too.)
     """
     n = A.shape[0]
     M = np.zeros((n + 1, n + 1))
@@ -179,15 +202,16 @@ class Plant:
         self.n = n = A.shape[0]
         self.metric = metric
         self.T = T = scaling(A, b)
-        self.TT = np.multiply.outer(T, T)
-        self.A_s = A * np.multiply.outer(1.0 / T, T)
-        self.b_s = b / T
-        self.norm1 = float(abs(self.A_s).sum(0).max())
+        Ti = 1.0 / T  # powers of two: every product below is exact
+        self.TT = T[:, None] * T
+        self.A_s = A_s = A * (Ti[:, None] * T)
+        self.b_s = b * Ti
+        self.norm1 = _norm1(A_s)
         if metric == "reachability":
             L = self.L_s = self._krylov()
             f, piv, info = _lapack.lu(L)
-            rc = 0.0 if info else _lapack.rcond(f, float(abs(L).sum(0).max()))
-            self.cond = 1.0 / rc if rc > 0 else np.inf
+            rc = 0.0 if info else _lapack.rcond(f, _norm1(L))
+            self.cond = 1.0 / rc if rc > 0 else math.inf
             if not self.cond < METRIC_COND_MAX:
                 raise DesignError(
                     f"(A, B) is not (numerically) controllable: the reachability matrix has condition number "
@@ -196,19 +220,22 @@ class Plant:
                 )
             self.L_inv = _lapack.lu_inverse(f, piv)
         else:
-            self.L_s = np.diag(1.0 / T)
+            self.L_s = np.diag(Ti)
             self.L_inv = np.diag(T)
             self.cond = float(T.max() / T.min())
         self._alphas: dict[tuple[float, float], Constraint] = {}
 
     def _krylov(self) -> np.ndarray:
-        n, A_s = self.n, self.A_s
-        L = np.empty((n, n), order="F")  # contiguous columns to write into, and what LAPACK takes
+        """``[b_s, A_s b_s, ...]`` times a power of two, Fortran-ordered (what LAPACK takes)."""
+        n, A_s, b_s = self.n, self.A_s, self.b_s
+        Lt = np.empty((n, n))  # rows: the columns of L
         # input scaling by a power of two: exact, and leaves the argmin unchanged
-        np.multiply(self.b_s, 2.0 ** -round(math.log2(float(self.b_s @ self.b_s)) / 2), out=L[:, 0])
+        v = b_s * 2.0 ** -round(math.log2(float(b_s.dot(b_s))) / 2)
+        Lt[0] = v
         for k in range(1, n):
-            np.matmul(A_s, L[:, k - 1], out=L[:, k])
-        return L
+            v = A_s.dot(v)
+            Lt[k] = v
+        return Lt.T
 
     def constraint(self, alpha: float, rcond_min: float = SINGULAR_RCOND) -> "Constraint":
         """The eigenvalue constraint at ``alpha`` (cached)."""
@@ -220,8 +247,11 @@ class Plant:
 
     def metric_weight(self, Qd: np.ndarray) -> np.ndarray:
         """``Xd = L_s' (T Qd T) L_s``, symmetrised."""
-        Xd = self.L_s.T @ (Qd * self.TT) @ self.L_s
-        return 0.5 * (Xd + Xd.T)
+        L = self.L_s
+        Xd = L.T.dot(Qd * self.TT).dot(L)
+        Xd += Xd.T
+        Xd *= 0.5
+        return Xd
 
 
 def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
@@ -230,7 +260,9 @@ def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
     The condition estimate uses ``||A_s||_1 + |z| >= ||z I - A_s||_1``: it can
     only make the test stricter, and only where ``A_s`` is close to ``z I``.
     """
-    f, piv, info = _lapack.lu(z * _identity(plant.n) - plant.A_s)
+    M = _identity(plant.n) * z
+    M -= plant.A_s
+    f, piv, x, info = _lapack.lu_factor_solve(M, plant.b_s)
     rc = 0.0 if info else _lapack.rcond(f, plant.norm1 + abs(z))
     if rc <= rcond_min:
         gap = float(np.min(np.abs(_lapack.eigvals(plant.A_s) - z)))
@@ -240,7 +272,7 @@ def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
             f"coordinates); Phi(z) = (zI - A)^-1 B is not defined there, so the preset-eigenvalue LQR "
             f"design does not apply: choose another alpha"
         )
-    return _lapack.lu_solve(f, piv, plant.b_s)
+    return x
 
 
 class Constraint:
@@ -248,24 +280,25 @@ class Constraint:
 
     ``vs, ws`` are ``Phi(alpha), Phi(1/alpha)`` in scaled coordinates and
     ``VW_s`` those two columns, ``VW_z`` the same in metric coordinates,
-    ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, and ``U`` the factor of
-    ``W / ||W||_F = U diag(1, -1) U'``.
+    ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, ``U`` the factor of
+    ``W / ||W||_F = U diag(1, -1) U'`` and ``W_hat`` that matrix.
     """
 
-    __slots__ = ("plant", "alpha", "vs", "ws", "VW_s", "VW_z", "AB", "U", "w_norm", "_gram")
+    __slots__ = ("plant", "alpha", "vs", "ws", "VW_s", "VW_z", "AB", "U", "W_hat", "w_norm", "_gram")
 
     def __init__(self, plant: Plant, alpha: float, rcond_min: float = SINGULAR_RCOND) -> None:
         self.plant, self.alpha = plant, alpha
-        self.vs = _phi(plant, alpha, "alpha", rcond_min)
-        self.ws = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
-        VW = self.VW_s = np.empty((plant.n, 2))
-        VW[:, 0], VW[:, 1] = self.vs, self.ws
-        self.VW_z = plant.L_inv @ VW
-        (aa, ab), (_, bb) = (self.VW_z.T @ self.VW_z).tolist()
+        VWt = np.empty((2, plant.n))
+        VWt[0] = self.vs = _phi(plant, alpha, "alpha", rcond_min)
+        VWt[1] = self.ws = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
+        self.VW_s = VWt.T
+        VW_z = self.VW_z = plant.L_inv.dot(self.VW_s)
+        (aa, ab), (_, bb) = VW_z.T.dot(VW_z).tolist()
         self._gram = aa, ab, bb
         self.w_norm = math.sqrt(0.5 * (aa * bb + ab * ab))  # ||sym(a b')||_F
-        self.AB = self.VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
-        self.U = self.AB @ _HALVES
+        self.AB = VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
+        self.U = U = self.AB.dot(_HALVES)
+        self.W_hat = (U * _SIGNS).dot(U.T)
 
     def eigenvalue_bounds(self) -> tuple[float, float]:
         """Smallest and largest eigenvalue of ``W / ||W||_F`` (:func:`sym_rank2_eigenvalues`)."""
@@ -282,12 +315,13 @@ class Constraint:
 
     def multiplier_ls(self, Xh: np.ndarray, ch: float) -> float:
         """The least-squares multiplier ``<W_hat, Xh> - ch`` of the normalised problem."""
-        return float(self.AB[:, 0] @ (Xh @ self.AB[:, 1])) - ch
+        AB = self.AB
+        return float(AB[:, 0].dot(Xh.dot(AB[:, 1]))) - ch
 
     def normalised(self, Xd: np.ndarray, c: float) -> tuple[float, np.ndarray, float]:
         """``(s, Xd / s, c / (||W|| s))`` with ``s = max(||Xd||, |c| / ||W||)``."""
         x = Xd.ravel()
-        s = max(math.sqrt(float(x @ x)), abs(c) / self.w_norm)
+        s = max(math.sqrt(float(x.dot(x))), abs(c) / self.w_norm)
         return s, Xd * (1.0 / s), c / (self.w_norm * s)
 
 
@@ -299,30 +333,33 @@ class Constraint:
 def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.ndarray) -> float:
     """``r'(lam)`` (module docstring) from the eigenvalues ``d`` (ascending, ``d[:k] <= 0 < d[k:]``) and ``P = V'U``.
 
-    ``dl`` is ``d`` as Python floats; ``W = U diag(s) U'``; ``Wt = P diag(s) P'``
-    is used blockwise, never formed whole.
+    ``dl`` is ``d`` as Python floats; ``W = U diag(s) U'`` with ``s = +-1``
+    (the signs of its eigenvalues; :func:`dual_newton` normalises ``W``);
+    ``Wt = P diag(s) P'`` is used blockwise, never formed whole.
     """
-    n = d.size
+    n = len(dl)
     if k == n:
         return 0.0
-    Psp = P[k:] * s
-    G = Psp.T @ P[k:]
-    if G.shape == (2, 2):  # ||Pp S Pp'||_F^2 = trace((S Pp'Pp)^2), in Python floats for the rank-2 W
-        g0, g1, g2, g3 = G.ravel().tolist()
-        s_pp = g0 * g0 + 2.0 * g1 * g2 + g3 * g3
+    Pp = P[k:]
+    G = Pp.T.dot(Pp)  # ||Pp S Pp'||_F^2 = trace((S G)^2), G = Pp'Pp
+    if G.shape == (2, 2):  # the rank-2 W, in Python floats
+        (g0, g1), (_, g3) = G.tolist()
+        s0, s1 = s.tolist()
+        s_pp = g0 * g0 + 2.0 * (s0 * s1) * (g1 * g1) + g3 * g3
     else:
-        s_pp = float(np.vdot(G, G.T))
+        SG = G * s
+        s_pp = float(SG.ravel().dot(SG.T.ravel()))
     if k == 0:
         return -s_pp
     dp = d[k:, None]
-    Dm = dp / (dp - d[:k])
+    den = dp - d[:k]
+    Dm = dp / den
     noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
     if dl[k] - dl[k - 1] <= noise:  # the smallest d_i - d_j of the (P, N) block (d ascending)
-        den = dp - d[:k]
         Dm[den <= noise] = 0.5
-    Wpn = Psp @ P[:k].T  # the (P, N) block of Wt
+    Wpn = (Pp * s).dot(P[:k].T)  # the (P, N) block of Wt
     Wpn *= Wpn
-    return -(s_pp + 2.0 * float(Dm.ravel() @ Wpn.ravel()))  # (np.vdot costs 1.9 us in dispatch here)
+    return -(s_pp + 2.0 * float(Dm.ravel().dot(Wpn.ravel())))
 
 
 def _linear_finish(
@@ -341,34 +378,40 @@ def _linear_finish(
     ``V_P + V_N C`` (``C_ij = -step Wt_ij / (d_j - d_i)``) and
     ``E = diag(d_P) - step Wt_PP``. Returns ``(basis, E)`` or None.
     """
-    n, reach = d.size, 2.0 * abs(step)
-    k0, k1 = int(d.searchsorted(-reach, "right")), int(d.searchsorted(reach, "left"))
+    dl = d.tolist()
+    n, reach = len(dl), 2.0 * abs(step)
+    k0, k1 = bisect_right(dl, -reach), bisect_left(dl, reach)  # searchsorted right / left
     if k1 == n:
         return None
     if k1 > k0:
         Pn = P[k0:k1]
         if float((abs(d[k0:k1]) + abs(step) * (Pn * Pn).sum(1)).max()) > tol:
             return None
-    m = float(d[k1]) if k0 == 0 else min(float(d[k1]), -float(d[k0 - 1]))
+    m = dl[k1] if k0 == 0 else min(dl[k1], -dl[k0 - 1])
     if not step * step <= m * tol:
         return None
-    Psp = P[k1:] * s
-    E = Psp @ P[k1:].T
+    Pp = P[k1:]
+    Psp = Pp * s
+    E = Psp.dot(Pp.T)
     E *= -step
     E += _identity(n - k1) * d[k1:]
     if k1 == 0:
         return V, E
-    Wpn = Psp @ P[:k1].T
-    dp = d[k1:, None]
-    return V[:, k1:] + V[:, :k1] @ ((-step) * Wpn / (dp - d[:k1])).T, E
+    Wpn = Psp.dot(P[:k1].T)
+    Wpn *= -step
+    Wpn /= d[k1:, None] - d[:k1]
+    return V[:, k1:] + V[:, :k1].dot(Wpn.T), E
+
 
 
 def dual_newton(
-    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER
+    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER,
+    W: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray, np.ndarray, int]:
     """Root of ``r(lam) = <W, Proj_PSD(Xh - lam W)> - ch`` for ``W = U diag(s) U'`` with ``||W||_F = 1``.
 
-    Returns ``(lam, basis, E, iterations)``: the solution is
+    ``s`` holds the signs (+-1) of ``W``'s nonzero eigenvalues; ``W`` may be
+    passed formed. Returns ``(lam, basis, E, iterations)``: the solution is
     ``basis E basis'`` with ``E`` the positive eigenvalues (1-D) of the best
     iterate, or a small positive definite matrix after the first-order finish
     (:func:`_linear_finish`); ``iterations`` counts eigendecompositions.
@@ -378,27 +421,35 @@ def dual_newton(
     InfeasibleError
         The one-sided search passes ``|lam| > 1e30``: the constraint is only
         approached asymptotically.
+    NumericalError
+        LAPACK's symmetric eigensolver failed.
     """
     n = Xh.shape[0]
     tol_scale = _DUAL_ULPS * n * EPS
     root_n = math.sqrt(n)
-    W = (U * s) @ U.T
+    abs_ch = abs(ch)
+    if W is None:
+        W = (U * s).dot(U.T)
     lo, hi, step = -math.inf, math.inf, 0.0
     best: tuple | None = None
     it = 0
-    eigh = _lapack.eigh
     for it in range(1, maxiter + 1):
-        d, V = eigh(Xh - lam * W)
-        k = int(d.searchsorted(0.0, "right"))  # d ascending: d[:k] <= 0 < d[k:]
-        P = V.T @ U
-        r = float(d[k:] @ ((P[k:] * P[k:]) @ s)) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
+        M = W * -lam
+        M += Xh  # Xh - lam W, rounded the same way
+        d, V, info = _dsyevd(M)
+        if info:
+            raise _lapack.eigh_failed(info)
+        dl = d.tolist()
+        k = bisect_right(dl, 0.0)  # d ascending: d[:k] <= 0 < d[k:]
+        P = V.T.dot(U)
+        Pp = P[k:]
+        r = float(d[k:].dot((Pp * Pp).dot(s))) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
         if best is None or abs(r) < abs(best[0]):
             best = (r, lam, d, V, k)
         # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
         # bounds it, and the exact sum is needed only where |r| or the last step come near it
-        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs(ch))
-        dl = d.tolist()
-        tol = tol_scale * (sum(map(abs, dl)) + abs(ch)) if abs(r) <= bound else None
+        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs_ch)
+        tol = tol_scale * (sum(map(abs, dl)) + abs_ch) if abs(r) <= bound else None
         if tol is not None and abs(r) <= tol:
             break
         if r > 0:
@@ -414,7 +465,7 @@ def dual_newton(
         # dl^2 <= max|d| bound): finish it without another eigendecomposition if that is exact
         if dr < 0 and new == lam - r / dr and step_ * step_ <= max(-dl[0], dl[-1]) * bound:
             if tol is None:
-                tol = tol_scale * (sum(map(abs, dl)) + abs(ch))
+                tol = tol_scale * (sum(map(abs, dl)) + abs_ch)
             face = _linear_finish(d, V, P, s, step_, tol)
             if face is not None:
                 return new, face[0], face[1], it
@@ -447,14 +498,14 @@ def face_factor(basis: np.ndarray, E: np.ndarray) -> np.ndarray:
         return basis * np.sqrt(E)
     chol = _lapack.cholesky(E)
     if chol is not None:
-        return basis @ chol
+        return basis.dot(chol)
     e, U = _lapack.eigh(0.5 * (E + E.T))
-    return (basis @ U) * np.sqrt(np.maximum(e, 0.0))
+    return basis.dot(U) * np.sqrt(np.maximum(e, 0.0))
 
 
 def _gram(Z: np.ndarray) -> np.ndarray:
-    Q = Z @ Z.T
-    return 0.5 * (Q + Q.T)
+    """``Z Z'``, exactly symmetric (numpy computes ``Z.dot(Z.T)`` with BLAS ``syrk`` and mirrors it)."""
+    return Z.dot(Z.T)
 
 
 # --------------------------------------------------------------------------
@@ -484,8 +535,9 @@ def solve_constrained(
         )
     s, Xh, ch = con.normalised(Xd, -R)
     lam0 = con.multiplier_ls(Xh, ch) if start is None else start
-    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter)
-    return _polish_face(con, basis, E * s, R), lam * s / con.w_norm, lam, it
+    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter, con.W_hat)
+    E *= s
+    return _polish_face(con, basis, E, R), lam * s / con.w_norm, lam, it
 
 
 def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np.ndarray:
@@ -500,22 +552,21 @@ def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np
     """
     if Vp.shape[1] == 0:
         return np.zeros((con.plant.n, con.plant.n))
-    Zb = con.plant.L_inv.T @ Vp
-    ab = Zb.T @ con.VW_s
-    a, b = ab[:, 0], ab[:, 1]
+    Zb = con.plant.L_inv.T.dot(Vp)
+    a, b = con.VW_s.T.dot(Zb)  # rows: Zb' vs, Zb' ws
     diagonal = E.ndim == 1
-    Ea = E * a if diagonal else E @ a
-    delta = R + float(b @ Ea)
-    tol = _POLISH_ULPS * EPS * (R + float(abs(b) @ (abs(Ea) if diagonal else abs(E) @ abs(a))))
+    Ea = E * a if diagonal else E.dot(a)
+    delta = R + float(b.dot(Ea))
+    tol = _POLISH_ULPS * EPS * (R + float(abs(b).dot(abs(Ea) if diagonal else abs(E).dot(abs(a)))))
     if abs(delta) <= tol:
         return _gram(face_factor(Zb, E))
-    al_be = Vp.T @ con.VW_z
-    al, be = al_be[:, 0], al_be[:, 1]
-    dD = 0.5 * (float(b @ al) * float(be @ a) + float(b @ be) * float(al @ a))  # b' M a
+    al, be = con.VW_z.T.dot(Vp)  # rows: Vp' vz, Vp' wz
+    dD = 0.5 * (float(b.dot(al)) * float(be.dot(a)) + float(b.dot(be)) * float(al.dot(a)))  # b' M a
     if dD == 0 or not math.isfinite(dD):
         return _gram(face_factor(Zb, E))
-    M = al_be @ al_be[:, ::-1].T
-    M = 0.25 * (M + M.T)  # sym(al be')
+    M = al[:, None] * be
+    M += M.T
+    M *= 0.25  # sym(al be')
     if diagonal:
         E = _identity(E.size) * E
     factor = None
@@ -524,8 +575,8 @@ def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np
         chol = _lapack.cholesky(E_new)
         if chol is None:
             break  # the step would leave the face: keep the last (still PSD) solution
-        E, factor = E_new, Zb @ chol
-        delta = R + float(b @ (E @ a))
+        E, factor = E_new, Zb.dot(chol)
+        delta = R + float(b.dot(E.dot(a)))
         if abs(delta) <= tol:
             break
     return _gram(face_factor(Zb, E) if factor is None else factor)
@@ -535,21 +586,20 @@ def solve_least_squares(con: Constraint, Xd: np.ndarray, R: float) -> tuple[np.n
     """Nearest symmetric ``Q`` on the constraint (closed form): ``(Q_s, multiplier, normalised multiplier)``."""
     s, Xh, ch = con.normalised(Xd, -R)
     lam = con.multiplier_ls(Xh, ch)
-    W = con.AB @ con.AB[:, ::-1].T  # a b' + b a' = 2 W_hat
+    W = con.AB.dot(con.AB[:, ::-1].T)  # a b' + b a' = 2 W_hat
     X = (Xh - (0.25 * lam) * (W + W.T)) * s
     Li = con.plant.L_inv
-    Q_s = Li.T @ X @ Li
+    Q_s = Li.T.dot(X).dot(Li)
     Q_s = 0.5 * (Q_s + Q_s.T)
     # the z-problem is solved to rounding relative to ||Xd||, and mapping back through L_s^-1
     # (condition number cond(L_s)) loses more; exact steps along the constraint normal
     # (D_s = sym(vt wt')) restore R + w'Qv = 0 to rounding in the scaled coordinates
-    vw_t = Li.T @ con.VW_z
-    vt, wt = vw_t[:, 0], vw_t[:, 1]
+    vt, wt = con.VW_z.T.dot(Li)  # rows: (Li' vz)', (Li' wz)'
     vs, ws = con.vs, con.ws
-    dD = 0.5 * (float(ws @ vt) * float(wt @ vs) + float(ws @ wt) * float(vt @ vs))
+    dD = 0.5 * (float(ws.dot(vt)) * float(wt.dot(vs)) + float(ws.dot(wt)) * float(vt.dot(vs)))
     for _ in range(_POLISH_STEPS):
-        delta = R + float(ws @ (Q_s @ vs))
-        if abs(delta) <= _POLISH_ULPS * EPS * (R + float(abs(ws) @ (abs(Q_s) @ abs(vs)))):
+        delta = R + float(ws.dot(Q_s.dot(vs)))
+        if abs(delta) <= _POLISH_ULPS * EPS * (R + float(abs(ws).dot(abs(Q_s).dot(abs(vs))))):
             break
         if dD == 0 or not math.isfinite(dD):
             break

@@ -156,7 +156,7 @@ def gb_matrix(G: np.ndarray, B: np.ndarray) -> np.ndarray:
     """
     gb = G @ B
     if gb.shape == (1, 1):
-        mag = float(np.abs(G) @ np.abs(B))
+        mag = float((np.abs(G) @ np.abs(B))[0, 0])
         if not (np.isfinite(gb[0, 0]) and abs(gb[0, 0]) > GB_ZERO_ULPS * EPS * mag):
             raise InputError(f"G B must be nonzero (the law divides by it); got G B = {gb[0, 0]:.3g}, zero to "
                              f"rounding relative to |G| |B| = {mag:.3g}")

@@ -75,42 +75,21 @@ from typing import Any
 import numpy as np
 
 from .._result import Result
-from .._tol import EPS, TINY
+from .._tol import TINY
 from .._validate import as_matrix, as_vector, check_AB
 from ..errors import DesignError, DimensionError, InfeasibleError, InputError
 from ..lti import state_scaling
 from . import engine
+from .multi_engine import dual_newton, face_polish, residual
 from ._inputs import check_alpha, choice, positive_int, weight_matrix
 from ._interop import system_args
 from .weight import METHODS, METRICS, nearest_weight
 
-__all__ = ["MultiWeightSolution", "multi_nearest_weight", "input_weight", "from_single", "DUAL_MAXITER", "MULTIPLIER_MAX",
+__all__ = ["MultiWeightSolution", "multi_nearest_weight", "input_weight", "from_single", "DUAL_MAXITER",
            "CONSTRAINT_RESIDUAL_MAX"]
 
 #: dual Newton steps allowed (5-15 are typical; the line search rarely halves more than a few times)
 DUAL_MAXITER = 200
-#: a multiplier beyond this (normalised problem) means the constraints are met only asymptotically
-MULTIPLIER_MAX = 1e30
-#: rounding level of the dual residual in units of ``n eps (sum |d| + |c|)`` (as :mod:`dvsc.design.engine`)
-_DUAL_ULPS = 16.0
-#: Armijo constant and the smallest step of the line search
-_ARMIJO = 1e-4
-_STEP_MIN = 2.0**-40
-#: Levenberg regularisation of the generalized Hessian, relative to its trace (keeps the step defined
-#: where few eigenvalues of ``Xd - sum lam W`` are positive)
-_REG_REL = 1e-12
-#: the polished face matrix may have eigenvalues this many ``r eps max(E)`` below zero (the face holds
-#: rounding-level eigenvalues of the dual solution, which an exact step moves by as much)
-_FACE_ULPS = 16.0
-#: exact polish steps inside the active face (linear constraints: one suffices, a second absorbs rounding)
-_POLISH_STEPS = 2
-#: the iteration stops when the residual has not fallen below this fraction of its best for
-#: ``_STALL_STEPS`` steps: nearly dependent constraints stall it a few orders above rounding, and the
-#: exact face polish (which solves the constraints in scaled coordinates) finishes from there
-_STALL_FACTOR = 0.5
-_STALL_STEPS = 3
-#: eigenvalue ties in the Loewner matrix within this many ``n eps max|d|`` take the one-sided value 1/2
-_TIE_ULPS = 1.0
 #: largest accepted relative constraint residual after the solve: the polish lands at ~1e-16, so a larger
 #: one means the constraint set itself is inconsistent (more equations than a symmetric Q can meet)
 CONSTRAINT_RESIDUAL_MAX = 1e-9
@@ -349,101 +328,6 @@ def _constraints(plant: _Plant, R: np.ndarray, U: np.ndarray, phis: list) -> tup
     return np.array(vs).T, np.array(ws).T, np.array(cs)
 
 
-def _loewner(d: np.ndarray) -> np.ndarray:
-    """Divided differences of ``max(., 0)`` at the eigenvalues ``d``."""
-    pos = d > 0
-    n = d.size
-    Om = np.zeros((n, n))
-    Om[np.ix_(pos, pos)] = 1.0
-    if pos.any() and (~pos).any():
-        dp, dn = d[pos][:, None], d[~pos][None, :]
-        den = dp - dn
-        noise = _TIE_ULPS * n * EPS * max(abs(d).max(), TINY)
-        blk = np.where(den > noise, dp / np.where(den > noise, den, 1.0), 0.5)
-        Om[np.ix_(pos, ~pos)] = blk
-        Om[np.ix_(~pos, pos)] = blk.T
-    return Om
-
-
-def _dual_newton(Xh: np.ndarray, a: np.ndarray, b: np.ndarray, ch: np.ndarray, lam: np.ndarray,
-                 maxiter: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
-    """Root of ``r(lam) = <W_k, Proj(Xh - sum lam W)> - ch``, ``W_k = sym(a_k b_k')`` (module docstring)."""
-    n = Xh.shape[0]
-
-    def at(lam_):
-        Y = Xh - 0.5 * ((a * lam_) @ b.T + (b * lam_) @ a.T)
-        d, V = np.linalg.eigh(0.5 * (Y + Y.T))
-        P = d > 0
-        Xa = (V[:, P] * d[P]) @ (V[:, P].T @ a)
-        r = np.einsum("ik,ik->k", b, Xa) - ch
-        h = 0.5 * float(d[P] @ d[P]) + float(lam_ @ ch)
-        return d, V, r, h
-
-    d, V, r, h = at(lam)
-    it, best, stalled = 0, math.inf, 0
-    for it in range(1, maxiter + 1):
-        tol = _DUAL_ULPS * n * EPS * (float(np.abs(d).sum()) + np.abs(ch))
-        if np.all(np.abs(r) <= tol):
-            break
-        size = float(np.max(np.abs(r) / tol))
-        stalled = stalled + 1 if size > _STALL_FACTOR * best else 0
-        best = min(best, size)
-        if stalled >= _STALL_STEPS:  # rounding level of a (nearly) singular Hessian: the face polish finishes
-            break
-        Om = _loewner(d)
-        At, Bt = V.T @ a, V.T @ b
-        Wt = 0.5 * (np.einsum("ik,jk->kij", At, Bt) + np.einsum("ik,jk->kij", Bt, At))
-        J = np.einsum("kij,lij->kl", Wt * Om, Wt)
-        tr = float(np.trace(J))
-        step = np.linalg.solve(J + max(_REG_REL * tr, TINY) * np.eye(J.shape[0]), r) if tr > 0 else r.copy()
-        slope = -float(r @ step)
-        t = 1.0
-        while True:
-            lam_t = lam + t * step
-            d_t, V_t, r_t, h_t = at(lam_t)
-            if h_t <= h + _ARMIJO * t * slope or t <= _STEP_MIN:
-                break
-            t *= 0.5
-        if t <= _STEP_MIN and h_t > h:  # no descent at rounding level: the best point is reached
-            break
-        lam, d, V, r, h = lam_t, d_t, V_t, r_t, h_t
-        if not np.all(np.abs(lam) <= MULTIPLIER_MAX):
-            raise InfeasibleError(
-                "no positive semidefinite Q satisfies the eigenvalue constraints (the dual multipliers run away): "
-                "no LQR weight Q >= 0 puts these alphas in the closed loop with these directions")
-    return lam, d, V, r, it
-
-
-def _face_polish(plant: _Plant, Vp: np.ndarray, E: np.ndarray, v: np.ndarray, w: np.ndarray, c: np.ndarray,
-                 psd: bool) -> np.ndarray:
-    """``Q_s = Zb E Zb'`` with ``E`` moved by exact steps until ``w_k' Q_s v_k = c_k`` to rounding."""
-    Zb = plant.L_inv.T @ Vp
-    av, bw = Zb.T @ v, Zb.T @ w
-    for _ in range(_POLISH_STEPS):
-        delta = np.einsum("ik,ij,jk->k", bw, E, av) - c
-        mag = np.abs(c) + np.einsum("ik,ij,jk->k", abs(bw), abs(E), abs(av))
-        if np.all(np.abs(delta) <= 4 * EPS * mag):
-            break
-        Ms = 0.5 * (np.einsum("ik,jk->kij", av, bw) + np.einsum("ik,jk->kij", bw, av))
-        Gm = np.einsum("ik,lij,jk->kl", bw, Ms, av)
-        mu = np.linalg.lstsq(Gm, delta, rcond=None)[0]
-        E_new = E - np.einsum("k,kij->ij", mu, Ms)
-        E_new = 0.5 * (E_new + E_new.T)
-        if psd:
-            e = np.linalg.eigvalsh(E_new)
-            if e.size and e[0] < -_FACE_ULPS * e.size * EPS * max(e[-1], TINY):
-                break  # the step would leave the face: keep the last PSD solution
-        E = E_new
-    Q_s = Zb @ E @ Zb.T
-    return 0.5 * (Q_s + Q_s.T)
-
-
-def _residual(Q_s: np.ndarray, v: np.ndarray, w: np.ndarray, c: np.ndarray) -> float:
-    val = np.einsum("ik,ij,jk->k", w, Q_s, v) - c
-    mag = np.abs(c) + np.einsum("ik,ij,jk->k", abs(w), abs(Q_s), abs(v))
-    return float(np.max(np.abs(val) / np.maximum(mag, TINY)))
-
-
 @system_args("A", "B")
 def multi_nearest_weight(A: Any, B: Any, Qd: Any, alphas: Any, *, R: Any = None, directions: Any = "auto",
                          method: str = "constrained", metric: str = "reachability", horizon: int | None = None,
@@ -553,17 +437,22 @@ def _solve_fixed(plant: _Plant, Xd: np.ndarray, Rm: np.ndarray, U: np.ndarray, p
             X = Xh - np.einsum("k,kij->ij", lam0, Wk)
             d, V = np.linalg.eigh(0.5 * (X + X.T))
             keep = np.abs(d) > 0
-            Q_s = _face_polish(plant, V[:, keep], np.diag(d[keep] * s), v, w, c, psd=False)
+            Q_s = face_polish(plant, V[:, keep], np.diag(d[keep] * s), v, w, c, psd=False)
             lam, its = lam0, 0
         else:
-            lam, d, V, _, its = _dual_newton(Xh, a_h, b_h, ch, lam0, maxiter)
+            lam, d, V, _, its = dual_newton(Xh, a_h, b_h, ch, lam0, maxiter)
             P = d > 0
-            Q_s = _face_polish(plant, V[:, P], np.diag(d[P] * s), v, w, c, psd=True)
+            Q_s = face_polish(plant, V[:, P], np.diag(d[P] * s), v, w, c, psd=True)
     except InfeasibleError as exc:
         return exc
-    resid = _residual(Q_s, v, w, c)
+    resid = residual(Q_s, v, w, c)
     if not resid <= CONSTRAINT_RESIDUAL_MAX:
         kind = "positive semidefinite" if method == "constrained" else "symmetric"
+        if its >= maxiter:
+            return InfeasibleError(
+                f"the dual iteration for the {kind} Q did not converge in {maxiter} steps (relative constraint "
+                f"residual {resid:.2e}): the {v.shape[1]} eigenvalue constraints are infeasible or nearly so with "
+                f"these input directions; try directions='optimal', other alphas, or another Qd")
         return InfeasibleError(
             f"no {kind} Q meets the {v.shape[1]} eigenvalue constraints with these input directions (relative "
             f"residual {resid:.2e} after the solve; a symmetric n x n Q has {plant.n * (plant.n + 1) // 2} entries): "

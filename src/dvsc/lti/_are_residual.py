@@ -31,13 +31,25 @@ from ._dd import DD
 
 __all__ = ["Evaluation", "GainSolver", "evaluate", "floating"]
 
+#: Up to this many inputs :class:`GainSolver` applies an explicit inverse (see there).
+EXPLICIT_MAX = 32
+
 
 class GainSolver:
-    """Solves with ``G`` (``R + B^H X B`` or ``R``), LU-factored once; least squares if ``G`` is singular."""
+    """Solves with ``G`` (``R + B^H X B`` or ``R``), factored once; least squares if ``G`` is singular.
+
+    Up to :data:`EXPLICIT_MAX` inputs the inverse is formed once, one column at
+    a time, and applied by a matrix product: LAPACK solves with several
+    right-hand sides wake OpenBLAS's worker threads, which on a loaded machine
+    costs milliseconds per call for a 2 x 2 system (measured by H2 and here),
+    while a product of that size stays single-threaded. The refinement in
+    :func:`_refined_solve` corrects the inverse's round-off.
+    """
 
     def __init__(self, G: np.ndarray):
         self.G = G
         self._lu = None
+        self._inv: np.ndarray | None = None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", sla.LinAlgWarning)
             try:
@@ -47,15 +59,23 @@ class GainSolver:
                     self._lu = lu
             except (np.linalg.LinAlgError, ValueError):
                 pass
+        m = G.shape[0]
+        if self._lu is not None and m <= EXPLICIT_MAX:
+            eye = np.eye(m, dtype=G.dtype)
+            self._inv = np.column_stack([sla.lu_solve(self._lu, eye[:, k], check_finite=False) for k in range(m)])
 
     def __call__(self, rhs: np.ndarray) -> np.ndarray:
         """``G^-1 rhs``."""
+        if self._inv is not None:
+            return self._inv @ rhs
         if self._lu is not None:
             return sla.lu_solve(self._lu, rhs, check_finite=False)
         return np.linalg.lstsq(self.G, rhs, rcond=None)[0]
 
     def inverse(self) -> np.ndarray:
         """``G^-1`` (``inf`` entries when ``G`` is singular)."""
+        if self._inv is not None:
+            return self._inv
         if self._lu is None:
             return np.full(self.G.shape, np.inf)
         return sla.lu_solve(self._lu, np.eye(self.G.shape[0], dtype=self.G.dtype), check_finite=False)

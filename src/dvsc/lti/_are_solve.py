@@ -20,6 +20,7 @@ Steps (all in exact power-of-two scaled coordinates, :func:`scale_problem`):
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from typing import NamedTuple
 
@@ -133,6 +134,12 @@ def _kleinman(s: Scaled) -> np.ndarray:
     beta = float(np.linalg.norm(A0)) + 1.0
     # Bass (Armstrong 1975): with (A0 + beta I) W + W (A0 + beta I)^H = 2 B B^H,
     # K = B^H W^-1 makes A0 - B K Hurwitz when (A0, B) is controllable
+    with warnings.catch_warnings():  # SciPy warns for a near-singular Lyapunov equation; the result is checked
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _kleinman_iterate(s, A0, Q0, RiNh, beta, n)
+
+
+def _kleinman_iterate(s: Scaled, A0, Q0, RiNh, beta: float, n: int) -> np.ndarray:
     W = sla.solve_continuous_lyapunov(-(A0 + beta * np.eye(n)), -2.0 * s.B @ s.B.conj().T)
     K = s.B.conj().T @ np.linalg.pinv(_hermitize(W))
     X = None
@@ -167,6 +174,16 @@ def _warm_newton(s: Scaled, X0_s: np.ndarray, discrete: bool) -> np.ndarray | No
     return None
 
 
+def _scipy(s: Scaled, discrete: bool, balanced: bool) -> np.ndarray:
+    """SciPy's solve of the scaled problem; its warnings (QZ, casts in its own balancing) are dropped,
+    since the result is refined and checked here."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        warnings.simplefilter("ignore", sla.LinAlgWarning)
+        solver = sla.solve_discrete_are if discrete else sla.solve_continuous_are
+        return solver(s.A, s.B, s.Q, s.R, s=s.N, balanced=balanced)
+
+
 def starts(s: Scaled, discrete: bool, X0_s: np.ndarray | None, errors: list[str]) -> Iterator[tuple[str, np.ndarray]]:
     if X0_s is not None:
         X = _warm_newton(s, X0_s, discrete)
@@ -176,10 +193,7 @@ def starts(s: Scaled, discrete: bool, X0_s: np.ndarray | None, errors: list[str]
             errors.append("warm start: X0 does not give a stabilizing closed loop, or Newton did not converge")
     for balanced in (True, False):
         try:
-            if discrete:
-                yield "scipy", sla.solve_discrete_are(s.A, s.B, s.Q, s.R, s=s.N, balanced=balanced)
-            else:
-                yield "scipy", sla.solve_continuous_are(s.A, s.B, s.Q, s.R, s=s.N, balanced=balanced)
+            yield "scipy", _scipy(s, discrete, balanced)
         except (np.linalg.LinAlgError, ValueError) as exc:
             errors.append(f"SciPy: {exc}")
     name = "doubling" if discrete else "kleinman"

@@ -154,8 +154,10 @@ class LyapunovOperator:
         if K is None:
             T = self.T
             K = (np.kron(np.conj(T), T) if adjoint else np.kron(T.T, T.conj().T)) - np.eye(n * n)
+            K = np.asfortranarray(K)
             self._kron[adjoint] = K
-        y = sla.solve_triangular(K, Ct.reshape(-1, order="F"), lower=not adjoint, check_finite=False)
+        # BLAS ztrsv (one right-hand side): LAPACK's trtrs wakes OpenBLAS threads (see _stein)
+        y = ztrsv(K, np.ascontiguousarray(Ct.reshape(-1, order="F")), lower=0 if adjoint else 1)
         return y.reshape((n, n), order="F")
 
     # ------------------------------------------------------------------ norms

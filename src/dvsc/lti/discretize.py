@@ -25,13 +25,16 @@ from typing import Any
 import numpy as np
 
 from .._tol import EPS
-from .._validate import as_matrix, as_positive, as_scalar, as_square, as_system, check_AB
+from .._validate import as_matrix, as_positive, as_scalar, as_square, as_system, check_AB, is_system
 from ..errors import InputError
 from ._are_checks import check_hermitian
-from ._common import check_finite, is_system
+from ._common import check_finite
 from .expm import expm1_bounded, relative_bound, warn_if_inaccurate
 
 __all__ = ["c2d", "c2d_sys", "c2d_delay", "van_loan"]
+
+#: A delay at most this fraction of ts is treated as zero (``ts - tau`` rounds to ``ts``).
+DELAY_NEGLIGIBLE = EPS
 
 #: A noise intensity counts as positive semi-definite when its smallest eigenvalue is
 #: above ``-PSD_ULPS * q * eps * ||Q||`` (the round-off of forming ``G Q G'``).
@@ -196,6 +199,8 @@ def c2d_delay(A: Any, B: Any, ts: float, tau: float) -> tuple[np.ndarray, np.nda
     tau = as_scalar(tau, "tau")
     if not 0 <= tau < ts:
         raise InputError(f"tau must satisfy 0 <= tau < ts = {ts}; got tau = {tau}")
+    if tau <= DELAY_NEGLIGIBLE * ts:
+        tau = 0.0  # below one ulp of ts: ts - tau == ts, and B1 would be round-off (or subnormal) noise
     n, m = B.shape
     Phi1, G1 = _zoh(A, B, ts - tau, "c2d_delay")
     if tau > 0:

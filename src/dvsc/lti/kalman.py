@@ -21,10 +21,11 @@ import numpy as np
 
 from .._result import Result
 from .._tol import EPS, RICCATI_RESIDUAL_MAX
-from .._validate import as_matrix, as_positive, as_system, check_AB, check_AC
+from .._validate import as_matrix, as_positive, as_system, check_AB, check_AC, is_system
 from ..errors import DimensionError, InputError
 from ._are_checks import check_hermitian
-from ._common import check_finite, is_system
+from ._are_residual import GainSolver
+from ._common import check_finite
 from .discretize import c2d, van_loan_block
 from .riccati import RiccatiSolution, _solve
 
@@ -251,7 +252,7 @@ def _dlqe(A, C, W, R, tol, **extra) -> DiscreteKalmanResult:
     P_s = P * T[:, None] * T[None, :]
     Sg = C_s @ P_s @ C_s.T + R
     Sg = 0.5 * (Sg + Sg.T)
-    M_s = np.linalg.solve(Sg, C_s @ P_s).T  # = P_s C_s' Sg^-1 (Sg, P_s symmetric)
+    M_s = GainSolver(Sg)(C_s @ P_s).T  # = P_s C_s' Sg^-1 (Sg, P_s symmetric)
     M = M_s / T[:, None]
     Z_s = P_s - M_s @ (C_s @ P_s)
     Z = Z_s / T[:, None] / T[None, :]

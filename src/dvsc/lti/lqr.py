@@ -1,9 +1,9 @@
 """LQR gains on top of the checked Riccati solvers: ``lqr``, ``dlqr`` (MATLAB semantics) and ``lqrd``.
 
 Each takes the matrices ``(A, B, Q, R[, N])`` or, as python-control does, a
-system ``(sys, Q, R[, N])`` (a ``control.StateSpace`` / ``TransferFunction``
-through :func:`dvsc._validate.as_system`: continuous for ``lqr`` and
-``lqrd``, discrete for ``dlqr``). ``Q`` need not be positive semi-definite:
+system ``(sys, Q, R[, N])`` (a ``control.StateSpace`` / ``TransferFunction``,
+through the interop decorator :func:`dvsc._validate.system_args`: continuous
+for ``lqr`` and ``lqrd``, discrete for ``dlqr``). ``Q`` need not be positive semi-definite:
 when the stabilizing solution exists (and ``R > 0``, resp.
 ``R + B'XB > 0``), completing the square shows that ``u = -K x`` minimises
 the cost over every input that drives the state to zero.
@@ -16,28 +16,21 @@ from typing import Any
 import numpy as np
 
 from .._tol import RICCATI_RESIDUAL_MAX
-from .._validate import as_positive, as_system
+from .._validate import as_positive, system_args
 from ..errors import InputError
 from . import _are_checks as checks
-from ._common import is_system
 from .discretize import c2d, van_loan_block
 from .riccati import LQRResult, RiccatiSolution, _solve, _to_lqr
 
 __all__ = ["lqr", "dlqr", "lqrd"]
 
 
-def _unpack(fname: str, domain: str, A: Any, B: Any, Q: Any, R: Any, N: Any) -> tuple[Any, Any, Any, Any, Any]:
-    """``(A, B, Q, R, N)`` from ``(A, B, Q, R[, N])`` or ``(sys, Q, R[, N])``."""
-    if is_system(A):
-        if N is not None:
-            raise InputError(f"{fname}(sys, Q, R[, N]) takes at most four arguments; got five")
-        sd = as_system(A, domain=domain, need_C=False, name="sys")  # type: ignore[arg-type]
-        return sd.A, sd.B, B, Q, R
-    if B is None or Q is None or R is None:
+def _need(fname: str, *args: Any) -> None:
+    if any(x is None for x in args):
         raise InputError(f"{fname} needs (A, B, Q, R[, N]) or (sys, Q, R[, N])")
-    return A, B, Q, R, N
 
 
+@system_args("A", "B", domain="continuous")
 def lqr(
     A: Any,
     B: Any,
@@ -84,10 +77,11 @@ def lqr(
     >>> res.K.round(6)
     array([[1.      , 1.732051]])
     """
-    A, B, Q, R, N = _unpack("lqr", "continuous", A, B, Q, R, N)
+    _need("lqr", B, Q, R)
     return _to_lqr(_solve(A, B, Q, R, N, discrete=False, tol=tol, dual=False, X0=X0, lq=True, complex_ok=True))
 
 
+@system_args("A", "B", domain="discrete")
 def dlqr(
     A: Any,
     B: Any,
@@ -134,10 +128,11 @@ def dlqr(
     >>> bool(np.all(np.abs(res.poles) < 1)), res.discrete
     (True, True)
     """
-    A, B, Q, R, N = _unpack("dlqr", "discrete", A, B, Q, R, N)
+    _need("dlqr", B, Q, R)
     return _to_lqr(_solve(A, B, Q, R, N, discrete=True, tol=tol, dual=False, X0=X0, lq=True, complex_ok=True))
 
 
+@system_args("A", "B", domain="continuous")
 def lqrd(
     A: Any,
     B: Any,
@@ -194,11 +189,6 @@ def lqrd(
     >>> res.Ad.shape, bool(np.all(np.abs(res.poles) < 1))
     ((2, 2), True)
     """
-    if is_system(A):
-        if N is not None:
-            raise InputError("lqrd(sys, Q, R, ts[, N]) takes at most five arguments; got six")
-        sd = as_system(A, domain="continuous", need_C=False, name="sys")  # type: ignore[arg-type]
-        A, B, Q, R, ts, N = sd.A, sd.B, B, Q, R, ts
     if B is None or Q is None or R is None or ts is None:
         raise InputError("lqrd needs (A, B, Q, R, ts[, N]) or (sys, Q, R, ts[, N])")
     p = checks.check_problem(A, B, Q, R, N, complex_ok=False)

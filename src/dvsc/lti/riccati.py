@@ -17,18 +17,20 @@ accepted only when the refinement's forward-error estimate stops improving
 * ``stability_margin``: ``1 - max|pole|`` (discrete) or ``-max Re(pole)``.
 
 A :class:`~dvsc.errors.RiccatiError` names the condition that failed when
-there is no stabilizing solution, or none that double precision can
-certify (CAREX 14: closed-loop poles 5e-13 from the imaginary axis, where a
-relative change of 1e-16 in the data moves them by 1e-4).
+there is no stabilizing solution, or when the closed-loop poles are nearer
+the stability boundary than ``sqrt(eps)`` (relative) and so cannot be told
+from poles on it (CAREX 11: exactly at ``+-i``; CAREX 14: 5e-13 inside). A
+large condition number alone is reported, never refused.
 
 Measured (SciPy 1.17.1, python-control 0.10.2; ``tests/lti/test_lti_riccati.py``):
 
 * Chapter 5 ``dlqr`` (listing C.1 at ts = 40e-6, Q = rho C'C, R = 1), every
-  decade rho = 1 ... 1e18: SciPy unscaled reaches 7.2e-10 at rho = 1e18; here
-  the residual is below 1e-15 at every decade (upper bound, matching a
-  50-digit evaluation).
-* RPV ``lqr`` (listing B.1, Q = Caug'Caug, R = rho I): SciPy / ``control.lqr``
-  unscaled give 0.41 at rho = 1e-15 with a gain 73 % wrong; here 1e-16.
+  decade rho = 1 ... 1e18: worst residual 3.1e-17 (upper bound, equal to the
+  50-digit value), forward error <= 3.2e-16; SciPy unscaled reaches 2.7e-10
+  at rho = 1e18 (same evaluation).
+* RPV ``lqr`` (listing B.1, Q = Caug'Caug, R = rho I) at rho = 1e-15:
+  residual 1.4e-17, forward error 3.9e-15 at condition 8e17; SciPy /
+  ``control.lqr`` unscaled give 0.41 with a gain 73 % wrong.
 """
 
 from __future__ import annotations

@@ -14,7 +14,8 @@ Which function to call
   permutation, called directly (about 1 us on a 9x9).
 - :func:`state_scaling` ``(A, B=None, C=None)``: the state scaling ``T`` of a
   system, balancing ``[[A, B], [C, 0]]`` (inputs and outputs stay fixed), with
-  its geometric mean centred at 1.
+  its geometric mean centred at 1; :func:`state_scaling_unchecked` is the
+  same without the argument checks, for hot loops.
 - :func:`balance` ``(A, B=None, C=None, *, inputs=False, outputs=False)``: a
   :class:`Scaling` (``T`` plus optional power-of-two input / output scalings)
   whose methods apply it to a system, a cost or a covariance and map gains and
@@ -42,6 +43,7 @@ __all__ = [
     "pow2",
     "balance_vector",
     "state_scaling",
+    "state_scaling_unchecked",
     "input_scaling",
     "output_scaling",
     "Scaling",
@@ -49,6 +51,12 @@ __all__ = [
     "controllability_margin",
     "observability_margin",
 ]
+
+#: State scaling factors are kept within 2^+-this (1e30): the thesis plants need up to about
+#: 2^+-45; factors beyond 2^+-100 arise only from balancing entries at the round-off or subnormal
+#: level against the rest (a delay of 1e-200 samples), and squared quantities (a cost T Q T, a
+#: covariance) would overflow.
+SCALE_EXPONENT_MAX = 100
 
 #: The ``modes`` options of the PBH margins, and the filter each one selects.
 MARGIN_MODES = ("all", "unstable_discrete", "unstable_continuous")
@@ -137,8 +145,10 @@ def _balance(M: np.ndarray) -> np.ndarray:
 
 
 def _center(T: np.ndarray) -> np.ndarray:
-    """Divide by the power of two nearest the geometric mean (keeps the numbers near 1)."""
-    return T / np.exp2(np.round(np.mean(np.log2(T))))
+    """Divide by the power of two nearest the geometric mean (keeps the numbers near 1), then clamp
+    to ``2^+-SCALE_EXPONENT_MAX`` (see there)."""
+    T = T / np.exp2(np.round(np.mean(np.log2(T))))
+    return np.clip(T, 2.0**-SCALE_EXPONENT_MAX, 2.0**SCALE_EXPONENT_MAX)
 
 
 def state_scaling(A: Any, B: Any | None = None, C: Any | None = None) -> np.ndarray:
@@ -183,6 +193,37 @@ def state_scaling(A: Any, B: Any | None = None, C: Any | None = None) -> np.ndar
     if C is not None:
         C = as_matrix(C, "C", complex_ok=True)
         check_AC(A.real, C.real)
+    return _state_scaling(A, B, C)
+
+
+def state_scaling_unchecked(A: np.ndarray, B: np.ndarray | None = None, C: np.ndarray | None = None) -> np.ndarray:
+    """:func:`state_scaling` without argument checks, for hot loops (a design per call).
+
+    The caller guarantees finite float or complex 2-D arrays of fitting shapes;
+    about 1 us of LAPACK ``gebal`` plus a few array operations on a 4-state plant.
+
+    Parameters
+    ----------
+    A : (n, n) ndarray
+    B : (n, m) ndarray, optional
+    C : (p, n) ndarray, optional
+
+    Returns
+    -------
+    T : (n,) ndarray
+        As :func:`state_scaling`.
+
+    Raises
+    ------
+    ValueError
+        Only what numpy raises for arrays that do not fit (nothing is checked).
+
+    Examples
+    --------
+    >>> A = np.array([[0.0, 1e4], [-1e-4, 0.0]])
+    >>> bool(np.array_equal(state_scaling_unchecked(A), state_scaling(A)))
+    True
+    """
     return _state_scaling(A, B, C)
 
 

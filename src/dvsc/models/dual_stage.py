@@ -126,6 +126,13 @@ class Actuator:
             return math.inf
         return float(self.gain * sum(g / (2 * math.pi * f) ** 2 for g, f, _ in self.modes))
 
+    def damped(self, min_damping: float) -> "Actuator":
+        """The actuator with every flexible mode's damping raised to at least ``min_damping`` (a robust design model)."""
+        zmin = as_scalar(min_damping, "min_damping")
+        if not 0 <= zmin < 1:
+            raise InputError(f"min_damping must be in [0, 1); got {zmin:g}")
+        return replace(self, modes=tuple((g, f, max(z, zmin) if f > 0 else z) for g, f, z in self.modes))
+
     def perturbed(self, *, frequency: float = 1.0, damping: float = 1.0, gain: float = 1.0) -> "Actuator":
         """The actuator with every mode frequency, every damping and the gain scaled (family members)."""
         f, z, g = (as_positive(v, k) for v, k in ((frequency, "frequency"), (damping, "damping"), (gain, "gain")))
@@ -226,6 +233,7 @@ class DualStagePlant(Result):
     track_pitch: float | None = None
     output_unit: str = "output units"
     state_names: tuple = field(default=(), repr=False)
+    input_blocks: tuple = field(default=((), ()), repr=False, metadata={"json": False})
 
     @property
     def n(self) -> int:
@@ -253,11 +261,50 @@ class DualStagePlant(Result):
         raise InputError(f"which must be 'vcm' or 'pzt'; got {which!r}")
 
     def perturbed(self, *, vcm: Mapping | None = None, pzt: Mapping | None = None) -> "DualStagePlant":
-        """A family member: :meth:`Actuator.perturbed` on either actuator, sampled again."""
+        """A family member: :meth:`Actuator.perturbed` on either actuator, sampled again (same input blocks)."""
         v = self.vcm.perturbed(**dict(vcm or {}))
         p = self.pzt.perturbed(**dict(pzt or {}))
-        return dual_stage_plant(v, p, ts=self.ts, stroke=self.stroke, track_pitch=self.track_pitch,
-                                output_unit=self.output_unit)
+        out = dual_stage_plant(v, p, ts=self.ts, stroke=self.stroke, track_pitch=self.track_pitch,
+                               output_unit=self.output_unit)
+        return out.with_input_blocks(*self.input_blocks) if any(self.input_blocks) else out
+
+    def with_input_blocks(self, vcm: Sequence[Any] = (), pzt: Sequence[Any] = ()) -> "DualStagePlant":
+        """The plant behind fixed discrete SISO blocks at its inputs (notches of a controller), states appended.
+
+        Each block has ``A, B, C, D`` (e.g. :class:`dvsc.design.blocks.FixedBlock`) at the plant's sample
+        time; ``u_vcm -> blocks -> VCM``, ``u_pzt -> blocks -> PZT``. :meth:`block` keeps returning the bare
+        actuators; the rows of ``C`` stay head position and PZT displacement.
+        """
+        if any(self.input_blocks):
+            raise InputError("the plant already has input blocks; add them to the bare plant")
+        A, B, C = self.A, self.B, self.C
+        n = A.shape[0]
+        for ch, blocks in ((0, tuple(vcm)), (1, tuple(pzt))):
+            for i, b in enumerate(blocks):
+                Ab, Bb, Cb, Db = (np.atleast_2d(np.asarray(getattr(b, k), float)) for k in "ABCD")
+                if Bb.shape[1] != 1 or Cb.shape[0] != 1:
+                    raise InputError(f"input block {i} of channel {ch} must be SISO")
+                if abs(getattr(b, "ts", self.ts) - self.ts) > 1e-9 * self.ts:
+                    raise InputError(f"input block {i} of channel {ch} runs at another sample time")
+                nb = Ab.shape[0]
+                # u_ch -> block -> old input ch: x_b+ = Ab x_b + Bb u_ch; old u_ch = Cb x_b + Db u_ch
+                An = np.zeros((n + nb, n + nb))
+                An[:n, :n], An[:n, n:] = A, B[:, [ch]] @ Cb
+                An[n:, n:] = Ab
+                Bn = np.zeros((n + nb, 2))
+                Bn[:n] = B
+                Bn[:n, ch] = B[:, ch] * Db[0, 0]
+                Bn[n:, ch] = Bb[:, 0]
+                A, B, C, n = An, Bn, np.hstack([C, np.zeros((2, nb))]), n + nb
+        names = self.state_names + tuple(f"block[{i}]" for i in range(n - self.A.shape[0]))
+        return replace(self, A=A, B=B, C=C, state_names=names, input_blocks=(tuple(vcm), tuple(pzt)))
+
+    def design_model(self, min_damping: float) -> "DualStagePlant":
+        """The plant with every flexible mode's damping at least ``min_damping`` (same states): a model-based
+        controller designed on it does not rely on cancelling the lightly damped modes exactly, which a
+        few per cent of frequency shift (temperature) would undo."""
+        return dual_stage_plant(self.vcm.damped(min_damping), self.pzt.damped(min_damping), ts=self.ts,
+                                stroke=self.stroke, track_pitch=self.track_pitch, output_unit=self.output_unit)
 
     def statespace(self) -> Any:
         """The discrete plant as a python-control ``StateSpace`` (inputs/outputs named)."""

@@ -118,7 +118,7 @@ def _augmented(plant: SampledPlant, disturbances: Any, output: str):
     """``(A_z, B_z, C_z, E, Gp, Rm, q, left_out)``: plant + noise states, error row, noise gains."""
     A, B, C = plant.A, plant.B, plant.C
     n, ts = plant.n, plant.ts
-    blocks, Gcols, Dm, Ecols, left = [], [], [], [], []
+    blocks, left = [], []
     for d in as_disturbances(disturbances):
         if not d.random:
             left.append(f"{d.name} (deterministic harmonics)")

@@ -41,7 +41,6 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -55,7 +54,9 @@ from .lqg import lqg_search
 from .optimize_eval import DEFAULT_FLOORS, ControllerScore, LoopEvaluator
 from .optimize_result import PesSearchResult, SearchPoint
 from .plant import SampledPlant
-from .rules import DEFAULT_INTEGRATOR_RATIO, auto_phi, integral_action
+from .hyperplanes import dvsc_parameters
+from .rules import (DEFAULT_INTEGRATOR_RATIO, DEFAULT_LAYER_SIGMAS, PhiChoice, auto_phi, integral_action, layer_check,
+                    phi_for_probability, probability_of_sigmas, sliding_statistics)
 from .rules_scale import Balanced, balance
 from .scenarios import design_observer
 from .target import TargetDesign, design_target
@@ -71,14 +72,22 @@ DEFAULT_LQG_RHOS = tuple(10.0**k for k in range(0, 9, 2))
 
 
 class _Target:
-    """One target filter with its observer (designed once, reused for every hyperplane)."""
+    """One target filter with its observer and observer form (designed once, reused for every hyperplane)."""
 
-    def __init__(self, label: str, target: TargetDesign, observer: Any, q_scale: float | None) -> None:
+    def __init__(self, label: str, target: TargetDesign, observer: Any, q_scale: float | None, form: str,
+                 current_gain: np.ndarray, augmentation: str) -> None:
         self.label, self.target, self.observer, self.q_scale = label, target, observer, q_scale
+        self.form, self.current_gain, self.augmentation = form, current_gain, augmentation
+
+    def controller_kwargs(self) -> dict[str, Any]:
+        """How :func:`implemented_controller` takes this observer."""
+        if self.form == "prediction":
+            return {"observer": self.observer.observer}
+        return {"H": self.current_gain, "form": "current", "augmentation": self.augmentation}
 
 
 def _targets(plant: SampledPlant, disturbances: Any, q_scales: Sequence[float] | None, crossovers: Any,
-             targets: Any, omega: Any, integral: bool, ratio: float) -> list[_Target]:
+             targets: Any, omega: Any, integral: bool, ratio: float, forms: Sequence[str]) -> list[_Target]:
     out: list[tuple[str, TargetDesign, float | None]] = []
     if targets is not None:
         out += [(f"target {i}", t, None) for i, t in enumerate(targets)]
@@ -94,8 +103,13 @@ def _targets(plant: SampledPlant, disturbances: Any, q_scales: Sequence[float] |
             out.append((f"crossover {c:g} rad/s", t, None))
     res = []
     for label, t, s in out:
-        obs = integral_action(plant, t, ratio=ratio).observer if integral else design_observer(plant, t)
-        res.append(_Target(label, t, obs, s))
+        if integral:
+            ia = integral_action(plant, t, ratio=ratio)
+            obs, M, aug = ia.observer, ia.current_gain, "bias"
+        else:
+            obs, M, aug = design_observer(plant, t), np.ravel(t.M), "none"
+        for f in forms:
+            res.append(_Target(label if f == "prediction" else f"{label}, current observer", t, obs, s, f, M, aug))
     return res
 
 
@@ -143,8 +157,8 @@ class _Search:
             return None
         p = self.model
         try:
-            return implemented_controller((p.A, p.B, p.C), d.G, K=1.0 - a, phi=1.0,
-                                          observer=self.targets[t].observer.observer, ts=p.ts, **self.opts)
+            return implemented_controller((p.A, p.B, p.C), d.G, K=1.0 - a, phi=1.0, ts=p.ts,
+                                          **self.targets[t].controller_kwargs(), **self.opts)
         except (DvscError, ValueError) as exc:
             self.designs.failed[(a, r)] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:200]}"
             return None
@@ -183,13 +197,25 @@ class _Search:
             self.scores[key] = self.ev.score(self.controllers[key], "DVSC (PES-optimal)", exact=True)
         return self.scores[key]
 
+    def screened_best(self, keys: Sequence[tuple[int, float, float]]) -> tuple[int, float, float] | None:
+        """The key of least criterion whose screened margins meet the floors (no exact check: the trade-off)."""
+        for key in sorted(keys, key=lambda k: self.point(k).criterion):
+            if not math.isfinite(self.point(key).criterion):
+                break
+            if self.screen(key).feasible:
+                return key
+        return None
+
     def best(self, keys: Sequence[tuple[int, float, float]]) -> tuple[int, float, float] | None:
         """The key of least criterion that meets the floors, screened then exact."""
         for key in sorted(keys, key=lambda k: self.point(k).criterion):
             if not math.isfinite(self.point(key).criterion):
                 break
-            if self.screen(key).feasible and self.exact(key).feasible:
-                return key
+            if self.screen(key).feasible:
+                ex = self.exact(key)
+                if ex.feasible:
+                    return key
+                self.points[key] = _with(self.points[key], False, f"exact check: {ex.reason}")
         return None
 
 
@@ -228,7 +254,7 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
                input_blocks: Sequence[Any] = (), output_blocks: Sequence[Any] = (), loop_input_blocks: Any = (),
                loop_output_blocks: Any = (), seed: tuple[float, float] | None = None, refine: int = 2,
                baseline: Any = None, lqg: bool = True, lqg_rhos: Sequence[float] = DEFAULT_LQG_RHOS,
-               omega: Any = None) -> PesSearchResult:
+               forms: Sequence[str] = ("prediction",), omega: Any = None) -> PesSearchResult:
     """Search alpha, rho and the target weights for the least analytic 3-sigma PES (module docstring).
 
     Parameters
@@ -272,6 +298,11 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         Compare with the plain LQG controller (:mod:`dvsc.pipeline.lqg`, both forms).
     lqg_rhos : sequence of float
         Its relative weights (with every ``q_scale``).
+    forms : sequence of {"prediction", "current"}
+        Observer forms searched: the prediction observer of eq. 2.28 (what
+        :mod:`dvsc.simulate` runs; default) and/or the current estimator of
+        eq. 3.23 (the same filter using ``y(k)`` at once: one sample less of
+        information delay). Each form is a further "target" of the grid.
     omega : array_like, optional
         Target-filter analysis grid.
 
@@ -307,7 +338,11 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
     bal = balance(plant)  # designs in balanced coordinates (rules_scale); the loops close around the plants as given
     scales = bal.scales
     given = None if targets is None else [_to_balanced(t, bal) for t in targets]
-    tg = _targets(bal.plant, ev.disturbances, q_scales, crossovers, given, omega, integral, integrator_ratio)
+    bad_f = [f for f in forms if f not in ("prediction", "current")]
+    if bad_f or not forms:
+        raise InputError(f"forms must be a non-empty sequence of 'prediction' / 'current'; got {list(forms)!r}")
+    tg = _targets(bal.plant, ev.disturbances, q_scales, crossovers, given, omega, integral, integrator_ratio,
+                  tuple(forms))
     search = _Search(ev, tg, _Designs(bal.plant, scales.rho_unit),
                      {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)}, bal.plant)
     grid = [(t, a, r) for t in range(len(tg)) for a in al for r in rs]
@@ -323,12 +358,23 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
     if best is not None and refine:
         best = _refine(search, best, list(al), list(rs), int(refine))
     seed_score = search.exact(seed_key) if seed_key is not None and seed_key in search.controllers else None
+    for a in al:  # the trade-off curves: the best screened-feasible point of every alpha and of every rho
+        search.screened_best([k for k in grid if k[1] == a])
+    for r in rs:
+        search.screened_best([k for k in grid if k[2] == r])
+    stable = min((k for k, q in search.points.items() if math.isfinite(q.criterion)),
+                 key=lambda k: search.points[k].criterion, default=None)
+    if stable is not None:
+        search.screen(stable)
     phi = None
     if best is not None:
         d = search.designs(best[1], best[2])
         try:
-            phi = auto_phi(bal.plant, d.G, best[1], tg[best[0]].observer, ev.disturbances,
-                           input_blocks=input_blocks, output_blocks=output_blocks)
+            if tg[best[0]].form == "prediction":
+                phi = auto_phi(bal.plant, d.G, best[1], tg[best[0]].observer, ev.disturbances,
+                               input_blocks=input_blocks, output_blocks=output_blocks)
+            else:
+                phi = _phi_of(search.controllers[best], ev, best[1])
         except DvscError:
             phi = None
     lq = ()
@@ -337,7 +383,17 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         lq = tuple(lqg_search(ev, ev.disturbances, lqg_rhos, form=f, q_scales=qs) for f in ("prediction", "current"))
     base = None if baseline is None else ev.score(baseline, getattr(baseline, "name", "baseline"), exact=True)
     return PesSearchResult.build(search, grid, al, rs, tg, best, seed_key, seed_score, phi, lq, base, ev, bal,
-                                 time.process_time() - t0)
+                                 time.process_time() - t0, stable)
+
+
+def _phi_of(controller: Any, ev: LoopEvaluator, alpha: float) -> Any:
+    """``phi`` for the default probability, any implemented controller (its loop inside the layer has no phi)."""
+    st = sliding_statistics(ev.loop(controller, 0))
+    req = probability_of_sigmas(DEFAULT_LAYER_SIGMAS)
+    phi = phi_for_probability(req, st)
+    chk = layer_check(phi, st, required=req)
+    return PhiChoice(phi, dvsc_parameters(alpha=alpha, dt=ev.plant.ts, phi=phi), st, chk, "probability",
+                     phi / st.sigma_S)
 
 
 def _to_balanced(t: TargetDesign, bal: Balanced) -> TargetDesign:

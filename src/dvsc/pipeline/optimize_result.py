@@ -124,6 +124,9 @@ class PesSearchResult(Result):
         Candidates scored, hyperplanes designed, margin screens and exact checks.
     cpu_seconds : float
     message : str
+    best_stable : SearchPoint or None
+        The least criterion of a design stable on every covered plant, floors or not
+        (screened: ``reason`` says which floor it misses).
     best_design : dict
         The choice (not in ``to_dict``): ``G``, ``F`` in the plant's coordinates; ``controller``
         (the implemented DVSC controller, its model in balanced coordinates: the same loop);
@@ -166,6 +169,7 @@ class PesSearchResult(Result):
     cpu_seconds: float
     message: str
     best_design: dict = field(default_factory=dict, repr=False, metadata={"json": False})
+    best_stable: SearchPoint | None = None
 
     def _masked(self) -> np.ndarray:
         return np.where(self.feasible == 1, self.criterion, np.inf)
@@ -199,6 +203,12 @@ class PesSearchResult(Result):
             b = self.best
             add(f"DVSC PES-optimal (alpha {num(b.alpha)}, rho_rel {num(b.rho_relative)}, {self.targets[b.target]})",
                 self.best_score)
+        elif self.best_stable is not None:
+            b = self.best_stable
+            rows.append([f"DVSC least PES, stable (alpha {num(b.alpha)}, rho_rel {num(b.rho_relative)}, "
+                         f"{self.targets[b.target]})", _pct(b.nominal_pes, self.track_pitch),
+                         _pct(b.mean_pes, self.track_pitch), _pct(b.worst_pes, self.track_pitch), "-", "-", "-", "-",
+                         f"FAILED ({b.reason})"])
         if self.seed is not None:
             add(f"DVSC plain qLTR (alpha {num(self.seed.alpha)}, rho_rel {num(self.seed.rho_relative)})",
                 self.seed_score)
@@ -214,8 +224,8 @@ class PesSearchResult(Result):
 
     @classmethod
     def build(cls, search: Any, grid: list, alphas: list, rhos: list, targets: list, best: Any, seed_key: Any,
-              seed_score: Any, phi: Any, lqg: tuple, baseline: Any, ev: Any, bal: Any, cpu: float
-              ) -> "PesSearchResult":
+              seed_score: Any, phi: Any, lqg: tuple, baseline: Any, ev: Any, bal: Any, cpu: float,
+              stable: Any = None) -> "PesSearchResult":
         """Assemble from the search state (:func:`dvsc.pipeline.optimize.pes_search`)."""
         nt, na, nr = len(targets), len(alphas), len(rhos)
         crit = np.full((nt, na, nr), np.inf)
@@ -236,9 +246,16 @@ class PesSearchResult(Result):
                       "state_scaling": bal.T, "target_balanced": tg.target, "observer_balanced": tg.observer,
                       "controller": search.controllers[best]}
         pitch = ev.track_pitch
+        sp = None if stable is None else search.points[stable]
         if bp is None:
             msg = (f"no design on the grid meets the floors ({floors_text(ev.floors)}) on the "
                    f"{'nominal plant' if ev.over == 'nominal' else 'family'}")
+            if sp is not None:
+                msg += (f"; the least PES of a design stable on every covered plant is {_pct(sp.criterion, pitch)} "
+                        f"(alpha = {num(sp.alpha)}, rho_rel = {num(sp.rho_relative)}, {targets[sp.target].label}: "
+                        f"{sp.reason})")
+            if baseline is not None:
+                msg += f"; baseline {_pct(baseline.criterion, pitch)}"
         else:
             msg = (f"PES-optimal DVSC: alpha = {num(bp.alpha)}, rho_rel = {num(bp.rho_relative)}, "
                    f"{targets[bp.target].label}: 3-sigma PES {ev.over} {_pct(bs.criterion, pitch)} "
@@ -255,4 +272,4 @@ class PesSearchResult(Result):
         return cls(np.asarray(alphas), np.asarray(rhos), tuple(t.label for t in targets), crit, feas, pts, bp, bs,
                    phi, None if seed_key is None else search.points[seed_key], seed_score, tuple(lqg), baseline,
                    ev.over, ev.floors, pitch, bal.scales.rho_unit, len(pts), len(search.designs.done), screened,
-                   len(search.scores), float(cpu), msg, design)
+                   len(search.scores), float(cpu), msg, design, sp)

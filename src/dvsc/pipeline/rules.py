@@ -18,35 +18,19 @@ disturbance models are those of the implemented linear loop
   ``mean_t [Q((phi - r(t))/sigma_rnd) + Q((phi + r(t))/sigma_rnd)]``
   (``Q`` the Gaussian tail), over one spindle period.
 
-:func:`auto_phi` sets ``phi = layer_sigmas * sigma_S`` (``sigma_S`` the RMS of
-``S``, RRO and noise together; default :data:`DEFAULT_LAYER_SIGMAS` = 4, i.e.
-``|S| <= phi`` at least 99.994 % of the time for Gaussian ``S``), or, with
-``probability=p``, the smallest ``phi`` whose predicted fraction inside is
-``p``. The other DVSC quantities follow from ``(alpha, dt, phi)`` by eqs.
+:func:`auto_phi` sets the smallest ``phi`` whose predicted fraction of time
+inside is the stated probability ``p``: by default that of a 4-sigma Gaussian
+layer (:data:`DEFAULT_LAYER_SIGMAS` = 4: ``p = erf(4 / sqrt 2)`` = 99.994 %;
+with RRO in ``S`` the tails are lighter than Gaussian and ``phi`` comes out a
+little below ``4 sigma_S``), or ``phi = layer_sigmas * sigma_S`` when
+``layer_sigmas`` is given (``sigma_S`` the RMS of ``S``, RRO and noise together). The other DVSC quantities follow from ``(alpha, dt, phi)`` by eqs.
 2.42-2.47 (:func:`dvsc.design.solve_constraints`: ``K = phi (1 - alpha)``,
 ``gamma = phi (1 + alpha)``, ``epsilon = -alpha phi / dt``; ``alpha`` in
 (-1, 0)). :func:`layer_check` reports ``sigma_S / phi`` for any design and
 warns when the layer is thinner than the noise: then ``S`` is outside the
 layer much of the time and the linear analysis does not describe the loop.
 
-Integral action (regulation against constant disturbances)
-----------------------------------------------------------
-The documented default is the **bias augmentation** (eqs. 2.26-2.28) with
-feedforward ``u = u_c - d_hat``: at a steady state the observer's innovation
-vanishes and ``x_hat`` goes to the equilibrium of ``A - B F``, so the
-measured error is zero whatever constant force (a pivot's spring, a bias)
-acts, on a plant with a low-frequency pivot mode too. Its margins are those
-of the implemented loop (:func:`dvsc.analysis.servo.loop_margins`), which
-includes the augmented observer and the feedforward.
-
-The bias state's process-noise weight sets how fast the bias is learnt; a
-fixed number (the old default 1) is not units invariant and on a drive in
-tracks per ampere gave a 30 dB sensitivity peak. :func:`integral_action`
-chooses it so that the observer's slowest pole sits at the target crossover
-divided by ``ratio`` (default :data:`DEFAULT_INTEGRATOR_RATIO` = 5): a
-secant search in ``log(weight)`` vs ``log|s|`` (``|s|`` of the pole grows
-like ``sqrt(weight)`` while it is the bias pole). Poles are invariant under
-any change of units, so is the choice.
+Integral action: :mod:`dvsc.pipeline.rules_integral` (its names are re-exported here).
 """
 
 from __future__ import annotations
@@ -67,17 +51,16 @@ from ..design.implemented import implemented_controller
 from ..errors import DesignError, InputError
 from .hyperplanes import dvsc_parameters
 from .plant import SampledPlant
-from .scenarios import ObserverDesign, design_observer
-from .target import TargetDesign
+from .scenarios import ObserverDesign
 
 __all__ = ["SlidingStatistics", "sliding_statistics", "LayerCheck", "layer_check", "PhiChoice", "auto_phi",
-           "IntegralAction", "integral_action", "probability_of_sigmas", "fraction_outside",
+           "IntegralAction", "integral_action", "probability_of_sigmas", "fraction_outside", "phi_for_probability",
            "DEFAULT_LAYER_SIGMAS", "DEFAULT_INTEGRATOR_RATIO"]
+
+from .rules_integral import DEFAULT_INTEGRATOR_RATIO, IntegralAction, integral_action  # noqa: E402 (re-export)
 
 #: Default boundary layer: phi = 4 sigma_S (Gaussian S inside 99.994 % of the time).
 DEFAULT_LAYER_SIGMAS = 4.0
-#: Default integral action: the bias pole at the target crossover / 5 (costs ~4 deg of phase margin).
-DEFAULT_INTEGRATOR_RATIO = 5.0
 #: Points per period of the highest RRO harmonic on the waveform grid (a trigonometric polynomial of
 #: degree h is averaged exactly by > 2 h uniform points; the tail function is smooth, 16 is plenty).
 RRO_POINTS_PER_HARMONIC = 16
@@ -89,11 +72,9 @@ RRO_MAX_POINTS = 200_000
 PHI_BISECT = 60
 #: sigma_S at the chosen phi must equal the one at phi = 1 to this (it does not depend on phi inside the layer).
 PHI_INDEPENDENCE_RTOL = 1e-6
-#: Secant steps and accuracy (in log|s|) of the integral-action weight search; 0.01 = 1 % in frequency.
-INTEGRAL_STEPS = 12
-INTEGRAL_LOG_TOL = 0.01
-#: The search starts with the bias pole far below the target: weight = this x the input noise intensity.
-INTEGRAL_START = 1e-8
+#: A layer holds S "as asked" when its outside fraction exceeds the allowed one by no more than this (relative):
+#: the bisection of phi for a probability stops at 2^-60 of its bracket, far inside it.
+PROBABILITY_RTOL = 1e-6
 
 
 def probability_of_sigmas(n_sigmas: float) -> float:
@@ -250,7 +231,32 @@ def fraction_outside(phi: float, stats: SlidingStatistics) -> float:
     return float(np.mean(0.5 * (erfc((phi - r) * k) + erfc((phi + r) * k))))
 
 
-def _phi_for_probability(p: float, stats: SlidingStatistics) -> float:
+def phi_for_probability(p: float, stats: SlidingStatistics) -> float:
+    """The smallest ``phi`` with ``fraction_outside(phi, stats) <= 1 - p`` (bisection).
+
+    Parameters
+    ----------
+    p : float
+        In (0, 1).
+    stats : SlidingStatistics
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        ``p`` outside (0, 1).
+
+    Examples
+    --------
+    >>> st = SlidingStatistics(1.0, 1.0, 0.0, np.zeros(0), np.zeros(0))
+    >>> round(phi_for_probability(probability_of_sigmas(3.0), st), 9)
+    3.0
+    """
+    if not 0.0 < p < 1.0:
+        raise InputError(f"p must be a probability in (0, 1); got {p!r}")
     lo, hi = 0.0, float(np.max(np.abs(stats.rro_waveform), initial=0.0)) + 12.0 * stats.sigma_random
     for _ in range(PHI_BISECT):
         mid = 0.5 * (lo + hi)
@@ -330,12 +336,13 @@ def layer_check(phi: float, stats: SlidingStatistics, *, required: float | None 
     inside = 1.0 - fraction_outside(phi, stats)
     ratio = stats.sigma_S / phi
     warn = []
+    short = (1.0 - inside) > (1.0 - req) * (1.0 + PROBABILITY_RTOL)
     if ratio > 1.0:
         warn.append(f"the boundary layer phi = {num(phi)} is THINNER THAN THE NOISE on the sliding variable "
                     f"(sigma_S = {num(stats.sigma_S)}, sigma_S / phi = {num(ratio)}): S is outside the layer "
                     f"{percent(100.0 * (1.0 - inside))} of the time, so the linear analysis inside the layer "
                     "(margins, PES) does not describe the loop; use phi = \"auto\"")
-    elif inside < req:
+    elif short:
         warn.append(f"the boundary layer phi = {num(phi)} holds S only {percent(100.0 * inside, 5)} of the time "
                     f"(sigma_S / phi = {num(ratio)}); {percent(100.0 * req, 5)} was asked for")
     return LayerCheck(phi, stats.sigma_S, ratio, inside, req, tuple(warn))
@@ -410,9 +417,11 @@ def auto_phi(plant: SampledPlant, G: Any, alpha: float, observer: Any, disturban
     dt : float, optional
         The DVSC ``dt`` (default the sample time).
     layer_sigmas : float, optional
-        ``phi = layer_sigmas * sigma_S`` (default :data:`DEFAULT_LAYER_SIGMAS`).
+        ``phi = layer_sigmas * sigma_S``.
     probability : float, optional
-        Instead: the fraction of time ``S`` must stay inside (0.5 < p < 1).
+        The fraction of time ``S`` must stay inside (0.5 < p < 1); default
+        ``probability_of_sigmas(DEFAULT_LAYER_SIGMAS)`` (99.994 %), used when
+        ``layer_sigmas`` is not given.
     feedforward : bool, optional
         As :func:`~dvsc.design.implemented.implemented_controller` (default: on with a disturbance estimate).
     input_blocks, output_blocks : sequence of FixedBlock
@@ -440,8 +449,8 @@ def auto_phi(plant: SampledPlant, G: Any, alpha: float, observer: Any, disturban
     >>> from dvsc.models.disturbances import sensor_noise
     >>> p = discrete_plant([[1.0, 1e-4], [0.0, 1.0]], [[5e-9], [1e-4]], [[1.0, 0.0]], ts=1e-4)
     >>> obs = SimpleNamespace(A=p.A, B=p.B, C=p.C, H=[0.5, 2e3], n_x=2, d_row=[0.0, 0.0])
-    >>> c = auto_phi(p, [1e4, 1.0], -0.5, obs, [sensor_noise(1e-4)])
-    >>> round(c.phi / c.stats.sigma_S, 12), c.parameters.given, c.check.warnings
+    >>> c = auto_phi(p, [1e4, 1.0], -0.5, obs, [sensor_noise(1e-4)])  # Gaussian S: phi = 4 sigma_S
+    >>> round(c.phi / c.stats.sigma_S, 9), c.parameters.given, c.check.warnings
     (4.0, ('alpha', 'dt', 'phi'), ())
     """
     if layer_sigmas is not None and probability is not None:
@@ -457,140 +466,14 @@ def auto_phi(plant: SampledPlant, G: Any, alpha: float, observer: Any, disturban
     if st.sigma_S <= 0:
         raise DesignError("the disturbances do not reach the sliding variable (sigma_S = 0): phi cannot be "
                           "chosen from the noise; give phi")
-    if probability is None:
+    if layer_sigmas is not None:
         phi, rule, req = n_sig * st.sigma_S, "sigmas", probability_of_sigmas(n_sig)
     else:
-        phi, rule, req = _phi_for_probability(float(probability), st), "probability", float(probability)
+        req = probability_of_sigmas(DEFAULT_LAYER_SIGMAS) if probability is None else float(probability)
+        phi, rule = phi_for_probability(req, st), "probability"
     at = _stats_at(plant, G, alpha, phi, obs, disturbances, opts, sim_plant)
     if abs(at.sigma_S - st.sigma_S) > PHI_INDEPENDENCE_RTOL * st.sigma_S:
         raise DesignError(f"sigma_S depends on phi ({num(st.sigma_S)} at phi = 1, {num(at.sigma_S)} at phi = "
                           f"{num(phi)}): the controller is not the DVSC law inside the layer")
     chk = layer_check(phi, at, required=req)
     return PhiChoice(phi, dvsc_parameters(alpha=alpha, dt=dt_, phi=phi), at, chk, rule, phi / at.sigma_S)
-
-
-@dataclass(frozen=True, repr=False)
-class IntegralAction(Result):
-    """The bias-augmented observer chosen by :func:`integral_action`.
-
-    Attributes
-    ----------
-    observer : ObserverDesign
-        The bias observer (eqs. 2.26-2.28); use with feedforward.
-    weight : float
-        Process-noise weight of the bias state (input units^2).
-    relative_weight : float
-        ``weight`` over the input-referred process-noise intensity of the target filter.
-    pole : complex
-        The observer's slowest pole (z).
-    pole_rad_s : float
-        ``|ln(pole)| / ts``.
-    wanted_rad_s : float
-        ``crossover / ratio``.
-    ratio : float
-    crossover : float
-        The target crossover it is referred to (rad/s).
-
-    Examples
-    --------
-    >>> from dvsc.pipeline.plant import plant_from_modes
-    >>> from dvsc.pipeline.target import design_target
-    >>> p = plant_from_modes([(1.0, 0.0, 0.0)], ts=0.01)
-    >>> ia = integral_action(p, design_target(p, method="crossover", crossover=10.0, R=1e-4))
-    >>> abs(ia.pole_rad_s / ia.wanted_rad_s - 1) < 0.02, ia.observer.observer.kind
-    (True, 'bias')
-    """
-
-    observer: ObserverDesign
-    weight: float
-    relative_weight: float
-    pole: complex
-    pole_rad_s: float
-    wanted_rad_s: float
-    ratio: float
-    crossover: float
-
-
-def _input_intensity(plant: SampledPlant, target: TargetDesign) -> float:
-    """The target filter's process noise referred to the plant input: ``lambda_max(G Q G') / |B|^2``."""
-    W = target.G @ target.Q @ target.G.T
-    b2 = float(plant.B[:, 0] @ plant.B[:, 0])
-    return float(np.max(np.linalg.eigvalsh(0.5 * (W + W.T)))) / b2
-
-
-def integral_action(plant: SampledPlant, target: TargetDesign, *, ratio: float = DEFAULT_INTEGRATOR_RATIO,
-                    crossover: float | None = None) -> IntegralAction:
-    """The bias observer with its slowest pole at ``crossover / ratio`` (module docstring).
-
-    Parameters
-    ----------
-    plant : SampledPlant
-    target : TargetDesign
-        The target filter (its ``G, Q, R`` weigh the plant states).
-    ratio : float
-        > 1 (default :data:`DEFAULT_INTEGRATOR_RATIO`).
-    crossover : float, optional
-        rad/s (default ``target.crossover``).
-
-    Returns
-    -------
-    IntegralAction
-
-    Raises
-    ------
-    InputError
-        ``ratio <= 1``; no crossover.
-    DesignError
-        No weight puts the slowest pole there (the target filter itself has a slower pole).
-
-    Examples
-    --------
-    >>> from dvsc.pipeline.plant import plant_from_modes
-    >>> from dvsc.pipeline.target import design_target
-    >>> p = plant_from_modes([(1.0, 0.0, 0.0)], ts=0.01)
-    >>> ia = integral_action(p, design_target(p, method="crossover", crossover=10.0, R=1e-4), ratio=10.0)
-    >>> round(ia.wanted_rad_s, 6)
-    1.0
-    """
-    ratio = as_positive(ratio, "ratio")
-    if ratio <= 1.0:
-        raise InputError(f"ratio must be > 1 (the integral action below the crossover); got {ratio:g}")
-    wc = target.crossover if crossover is None else as_positive(crossover, "crossover")
-    if wc is None:
-        raise InputError("the target loop has no crossover on its grid: give crossover= for the integral action")
-    want = wc / ratio
-    q_in = _input_intensity(plant, target)
-    if not q_in > 0:
-        raise DesignError("the target filter has no process noise at the plant input: no bias weight scale")
-
-    def slowest(lw: float) -> tuple[float, ObserverDesign, complex]:
-        od = design_observer(plant, target, augmentation="bias", disturbance_weight=q_in * 10.0**lw)
-        z = od.poles.astype(complex)
-        s = np.abs(np.log(z)) / plant.ts
-        k = int(np.argmin(s))
-        return float(s[k]), od, complex(z[k])
-
-    pts: list[tuple[float, float]] = []
-    lw = math.log10(INTEGRAL_START)
-    best = None
-    for _ in range(INTEGRAL_STEPS):
-        s, od, z = slowest(lw)
-        pts.append((lw, math.log(s)))
-        if best is None or abs(math.log(s / want)) < abs(math.log(best[0] / want)):
-            best = (s, od, z, lw)
-        if abs(math.log(s / want)) < INTEGRAL_LOG_TOL:
-            break
-        if len(pts) == 1:
-            lw = lw + 2.0 * math.log10(want / s)  # |s| ~ sqrt(weight) while the pole is the bias pole
-            continue
-        (l0, f0), (l1, f1) = pts[-2], pts[-1]
-        slope = (f1 - f0) / (l1 - l0) if l1 != l0 else 0.0
-        if slope <= 0:  # the slowest pole no longer moves with the weight: another pole is slower
-            break
-        lw = l1 + (math.log(want) - f1) / slope
-    s, od, z, lw = best  # type: ignore[misc]
-    if abs(math.log(s / want)) > 10 * INTEGRAL_LOG_TOL:
-        raise DesignError(f"no bias weight puts the slowest observer pole at {num(want)} rad/s (crossover / "
-                          f"{num(ratio)}): the closest is {num(s)} rad/s; the target filter has a pole slower "
-                          "than that (lower the ratio)")
-    return IntegralAction(od, q_in * 10.0**lw, 10.0**lw, z, s, want, ratio, float(wc))

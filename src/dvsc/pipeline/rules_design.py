@@ -18,7 +18,8 @@ plant's scale, family-aware) and what a Python user calls on any plant:
    included) is stable with the margin floors on the nominal plant and on
    every family member (:class:`ServoFloorConstraint`; the reason names the
    member); the result names the limiting member, zeros and crossover;
-4. **boundary layer**: ``phi = layer_sigmas * sigma_S`` from the analytic
+4. **boundary layer**: ``phi`` holding ``S`` inside with the stated probability
+   (default that of a 4-sigma Gaussian layer, 99.994 %) from the analytic
    statistics of ``S`` (:func:`dvsc.pipeline.rules.auto_phi`), or a given
    ``phi`` checked against the noise (:func:`dvsc.pipeline.rules.layer_check`);
    the other DVSC quantities from eqs. 2.42-2.47;
@@ -45,17 +46,20 @@ from .autorho import DEFAULT_TOLERANCE_DB, auto_rho
 from .diagnostics import plant_diagnostics
 from .family import FamilyMember, MarginFloors
 from .hyperplanes import dvsc_parameters
-from .optimize_eval import DEFAULT_FLOORS, LoopEvaluator
+from .optimize_eval import DEFAULT_FLOORS, LoopEvaluator, floor_reason
 from .plant import SampledPlant
 from .rules import DEFAULT_INTEGRATOR_RATIO, auto_phi, integral_action, layer_check, sliding_statistics
 from .rules_scale import Balanced, balance
 from .scenarios import ObserverDesign, design_observer
 from .target import TargetDesign, design_target
 
-__all__ = ["ServoFloorConstraint", "RulesDesign", "auto_design", "DEFAULT_ALPHA", "DEFAULT_RHO_RANGE"]
+__all__ = ["ServoFloorConstraint", "RulesDesign", "auto_design", "DEFAULT_ALPHA", "AUTO_ALPHAS", "DEFAULT_RHO_RANGE"]
 
-#: Default alpha of the rules (the thesis's -0.92 region; the PES search explores the rest).
+#: First alpha of the rules (the thesis's -0.92 region; the PES search explores the rest).
 DEFAULT_ALPHA = -0.9
+#: ``alpha = "auto"``: tried in this order until auto-rho finds an admissible design (a slower sliding pole
+#: leaves more phase margin to the integral action and the resonances).
+AUTO_ALPHAS = (DEFAULT_ALPHA, -0.7, -0.5, -0.3)
 #: Default relative rho range of auto-rho: 8 decades below to 16 above the plant's gain balance.
 DEFAULT_RHO_RANGE = (1e-8, 1e16)
 
@@ -106,8 +110,6 @@ class ServoFloorConstraint:
         self.calls = 0
 
     def __call__(self, rho: float, design: Any) -> str | None:
-        from .optimize_eval import floor_reason
-
         self.calls += 1
         p = self.model
         k = implemented_controller((p.A, p.B, p.C), design.G, K=1.0 - self.alpha, phi=1.0, observer=self.observer,
@@ -160,11 +162,9 @@ class RulesDesign(Result):
 
     Examples
     --------
-    >>> from dvsc.pipeline.rules_demo import demo_rhp_drive
-    >>> d = demo_rhp_drive()
-    >>> r = auto_design(d.plant, d.disturbances, track_pitch=d.track_pitch, rho_range=(1e-2, 1e10), refine=2)
-    >>> r.auto_rho.zeros[-1].kind, r.parameters.given, r.warnings == ()
-    ('continuous-rhp', ('alpha', 'dt', 'phi'), False)
+    >>> import dataclasses
+    >>> [f.name for f in dataclasses.fields(RulesDesign)][:5]
+    ['alpha', 'G', 'F', 'rho', 'rho_relative']
     """
 
     _plot_kind: ClassVar[str | None] = None
@@ -228,7 +228,7 @@ def _map_observer(od: Any, plant: SampledPlant, bal: Balanced) -> Any:
     return ObserverDesign(obs, H, obs.poles, od.method)
 
 
-def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAULT_ALPHA,
+def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float | str = "auto",
                 members: Sequence[FamilyMember] = (), track_pitch: float | None = None,
                 target: TargetDesign | None = None, crossover: float | None = None, q_scale: float = 1.0,
                 integral: bool = True, integrator_ratio: float = DEFAULT_INTEGRATOR_RATIO,
@@ -245,8 +245,10 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
         SISO design model.
     disturbances : disturbance models
         :mod:`dvsc.models.disturbances` (at least one random input and one random output/sensor disturbance).
-    alpha : float
-        In (-1, 0).
+    alpha : float or "auto"
+        In (-1, 0); ``"auto"`` (default) tries :data:`AUTO_ALPHAS` in order (the
+        thesis's -0.9 first) and takes the first with an admissible rho (stable
+        with the floors on every plant); the others tried are in ``warnings``.
     members : sequence of FamilyMember
         The family: auto-rho admits only a rho stable with the floors on every member.
     track_pitch : float, optional
@@ -262,7 +264,7 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
     phi : float, optional
         A given boundary layer (then only checked); default ``"auto"``.
     layer_sigmas, probability : float, optional
-        :func:`~dvsc.pipeline.rules.auto_phi` (default 4 sigma).
+        :func:`~dvsc.pipeline.rules.auto_phi` (default: the probability of a 4-sigma Gaussian layer).
     floors : MarginFloors
         Default GM >= 6 dB, PM >= 30 deg, peak ``|S|`` <= 6 dB; ``MarginFloors()`` asks stability only.
     tolerance_db, rule, refine
@@ -291,13 +293,18 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
 
     Examples
     --------
-    >>> from dvsc.pipeline.rules_demo import demo_rhp_drive
-    >>> d = demo_rhp_drive()
-    >>> r = auto_design(d.plant, d.disturbances, track_pitch=d.track_pitch, rho_range=(1e-2, 1e10), refine=2)
+    >>> from dvsc.models.disturbances import force_noise, sensor_noise
+    >>> from dvsc.pipeline.plant import plant_from_modes
+    >>> p = plant_from_modes([(1.0, 0.0, 0.0)], ts=0.01)  # a double integrator
+    >>> r = auto_design(p, [force_noise(1.0), sensor_noise(1e-2)], rho_range=(1e-2, 1e4), refine=1)
     >>> bool(r.score.feasible), round(r.phi.layer_sigmas, 9), r.integral.observer.observer.kind
     (True, 4.0, 'bias')
     """
-    dvsc_parameters(alpha=alpha, dt=plant.ts if dt is None else dt, phi=1.0)  # alpha in (-1, 0) first
+    alphas = AUTO_ALPHAS if isinstance(alpha, str) and alpha == "auto" else (alpha,)
+    if isinstance(alpha, str) and alpha != "auto":
+        raise InputError(f"alpha must be a number in (-1, 0) or 'auto'; got {alpha!r}")
+    for a in alphas:
+        dvsc_parameters(alpha=a, dt=plant.ts if dt is None else dt, phi=1.0)  # alpha in (-1, 0) first
     bal = balance(plant)  # design in balanced coordinates (rules_scale); map back exactly at the end
     pb = bal.plant
     tg_b = _target(pb, disturbances, None if target is None else _map_target(target, 1.0 / bal.T), crossover,
@@ -306,18 +313,24 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
     obs_b = ia_b.observer if ia_b is not None else design_observer(pb, tg_b)
     ev = LoopEvaluator(plant, disturbances, members, over="worst", floors=floors, track_pitch=track_pitch)
     blocks = {"input_blocks": tuple(input_blocks), "output_blocks": tuple(output_blocks)}
-    cons = ServoFloorConstraint(ev, alpha, obs_b, model=pb, **blocks)
     diag = plant_diagnostics(plant)
-    ar = auto_rho(pb, tg_b, alpha, omega=omega, tolerance_db=tolerance_db, rho_min=rho_range[0],
-                  rho_max=rho_range[1], refine=refine, rule=rule, constraints=[cons], diagnostics=diag,
-                  rho_scale=bal.scales.rho_unit)
-    if ar.rho is None or ar.design is None:
-        raise DesignError(f"auto-rho found no admissible design: {ar.message}")
+    tried = []
+    for alpha in alphas:
+        cons = ServoFloorConstraint(ev, alpha, obs_b, model=pb, **blocks)
+        ar = auto_rho(pb, tg_b, alpha, omega=omega, tolerance_db=tolerance_db, rho_min=rho_range[0],
+                      rho_max=rho_range[1], refine=refine, rule=rule, constraints=[cons], diagnostics=diag,
+                      rho_scale=bal.scales.rho_unit)
+        if ar.rho is not None and ar.design is not None:
+            break
+        tried.append(f"alpha = {num(alpha)}: {ar.message}")
+    else:
+        raise DesignError("auto-rho found no admissible design: " + "; ".join(tried))
     hd = ar.design
     G, F = bal.row_to_original(hd.G), bal.row_to_original(hd.F)[None, :]
     tg = _map_target(tg_b, bal.T)
     obs = _map_observer(obs_b, plant, bal)
-    ia = None if ia_b is None else dataclasses.replace(ia_b, observer=obs)
+    ia = None if ia_b is None else dataclasses.replace(ia_b, observer=obs,
+                                                       current_gain=bal.column_to_original(ia_b.current_gain, 1))
     if phi is None:
         pc = auto_phi(plant, G, alpha, obs, disturbances, dt=dt, layer_sigmas=layer_sigmas,
                       probability=probability, **blocks)
@@ -336,6 +349,8 @@ def auto_design(plant: SampledPlant, disturbances: Any, *, alpha: float = DEFAUL
         warns.append(f"auto-rho: {ar.message}")
     if not score.feasible:
         warns.append(f"the design fails the margin floors on the exact check: {score.reason}")
+    if tried:
+        warns.append(f"alpha = \"auto\" took alpha = {num(alpha)}: no admissible rho for " + "; ".join(tried))
     notes = tuple(diag.notes) + ((f"integral action: bias pole at {num(ia.pole_rad_s)} rad/s (target crossover "
                                   f"{num(ia.crossover)} rad/s / {num(ia.ratio)})",) if ia is not None else ())
     return RulesDesign(float(alpha), G, F, float(ar.rho), float(ar.rho_relative), tg, ia, ar, layer, params,

@@ -184,10 +184,8 @@ def sim_plants(plants: Sequence[SampledPlant], rate: int) -> list[Plant]:
         if rate == 1:
             out.append(Plant(p.A, p.B[:, 0], p.C[0], dt=p.ts))
         else:
-            s = subsample_plant(p, rate)
-            # the compiled kernel steps x(k+1) = A x + B u + sum_j B_sub[j] d_j; A_fast is read only by the
-            # numpy reference loop (never used with these plants: simulate_three_sigma runs the kernel)
-            out.append(Plant(s.A, s.B[:, 0], s.C[0], B_sub=s.B_sub, dt=p.ts, A_fast=s.A))
+            s = subsample_plant(p, rate)  # x(k+1) = A x + B u + sum_j B_sub[j] d_j (exact, delay included)
+            out.append(Plant(s.A, s.B[:, 0], s.C[0], B_sub=s.B_sub, dt=p.ts))
     return out
 
 

@@ -8,6 +8,7 @@ Python equivalents of the CLI:
                        robustness -> :class:`DesignRun` (``out=`` writes them)
 ``simulate_file``      the file's scenarios -> :class:`SimulationRun`
 ``sweep_file``         alpha x rho grid -> :class:`SweepResult`
+``export_file``        the DVSC controller as C99 code (``dvsc export``)
 ``write_template``     a commented design file (``dvsc init``)
 =====================  ======================================================
 
@@ -33,6 +34,7 @@ _WHERE = {
     "write_template": "template", "template_text": "template", "field_reference": "reference",
     "parse_design": "schema", "read_design_text": "schema", "DesignSpec": "schema", "DesignFile": "schema",
     "NAMED_MODELS": "schema", "DEFAULT_TOLERANCE_DB": "schema", "LIMITS": "schema",
+    "export_file": "api_export", "ExportResult": "api_export",
 }
 
 __all__ = list(_WHERE)

@@ -24,13 +24,13 @@ import numpy as np
 from .._fs import check_out_dir
 from ..errors import DesignFileError, DvscError, InfeasibleError
 from . import cache
-from .build import family_members, frequency_kwargs, hyperplane_kwargs, observer_kwargs, plant_of, scenario_of, \
+from .build import family_members, frequency_kwargs, hyperplane_kwargs, observer_kwargs, scenario_of, \
     target_kwargs
 from .feasibility import feasibility
 from .results import ANALYSIS_FIELDS, SWEEP_FIELDS, CheckResult, DesignRun, SimulationRun, SweepResult
 from .schema import DesignSpec, parse_design, read_design_bytes
 
-__all__ = ["load_design", "check_file", "design_file", "simulate_file", "sweep_file",
+__all__ = ["load_design", "check_file", "design_file", "simulate_file", "sweep_file", "target_of", "observer_of",
            "CheckResult", "DesignRun", "SimulationRun", "SweepResult"]
 
 Progress = Callable[[str], None] | None
@@ -155,6 +155,47 @@ def _observer(chk: CheckResult, target: Any) -> Any:
     return ob
 
 
+def target_of(chk: Any, omega: Any) -> Any:
+    """The target filter exactly as ``dvsc design`` makes it (for the tuner and campaigns).
+
+    Parameters
+    ----------
+    chk : CheckResult or an object with ``spec``, ``plant``, ``servo``
+    omega : ndarray
+        The analysis grid (rad/s).
+
+    Returns
+    -------
+    dvsc.pipeline.TargetDesign
+
+    Raises
+    ------
+    DesignFileError
+        The target filter cannot be designed (in the file's terms).
+    """
+    return _target(chk, omega)
+
+
+def observer_of(chk: Any, target: Any) -> Any:
+    """The observer exactly as ``dvsc design`` makes it (for the tuner and campaigns).
+
+    Parameters
+    ----------
+    chk : CheckResult or an object with ``spec``, ``plant``
+    target : dvsc.pipeline.TargetDesign
+
+    Returns
+    -------
+    dvsc.pipeline.ObserverDesign
+
+    Raises
+    ------
+    DesignFileError
+        The observer cannot be designed or is unstable.
+    """
+    return _observer(chk, target)
+
+
 def _hyperplane_error(spec: DesignSpec, alpha: float, rhos: list, exc: BaseException) -> DesignFileError:
     from .._format import num
 
@@ -264,12 +305,20 @@ def _design(chk: CheckResult, key: str, *, out: Any, family: bool, say: Callable
         rob = P.evaluate_family(chk.plant, members, a0.F, a0.G, chk.parameters, observer, omega=omega,
                                 scenarios=[scenario_of(spec.scenario(n)) for n in names],
                                 feedforward=spec.observer.feedforward, switching=spec.dvsc.switching)
+    rules = optimize = None
+    if spec.rules is not None or spec.optimize is not None:
+        from .rules_run import optimize_design, rules_design  # design-time only
+        from .servo_run import _baseline
+
+        rules = rules_design(chk, members, say) if spec.rules is not None else None
+        if spec.optimize is not None:
+            optimize = optimize_design(chk, members, rules, _baseline(chk)[0] if chk.servo else None, say)
     servo = None
     if spec.servo:
         from .servo_run import servo_design  # design-time only
 
-        servo = servo_design(chk, analyses[0], observer, members=members, say=say)
-    run = DesignRun(chk, target, observer, omega, analyses, 0, auto, rob, servo)
+        servo = servo_design(chk, analyses[0], observer, members=members, say=say, rules=rules)
+    run = DesignRun(chk, target, observer, omega, analyses, 0, auto, rob, servo, rules, optimize)
     if out is not None:
         from .output import write_design  # drawing imports matplotlib
 

@@ -284,7 +284,7 @@ def read_samples(d: Any, base: Path, name: str) -> np.ndarray:
         raise DvscError(f"file = {d.file!r}: holds no numbers")
     if not np.all(np.isfinite(v)):
         k = int(np.flatnonzero(~np.isfinite(v))[0])
-        raise DvscError(f"file = {d.file!r}: value {k} is {v[k]!r}; samples must be finite")
+        raise DvscError(f"file = {d.file!r}: value {k} is {float(v[k])!r}; samples must be finite")
     if v.size % d.rate:
         raise DvscError(f"file = {d.file!r}: {v.size} samples is not a whole number of controller periods at rate = "
                         f"{d.rate} (a multiple of {d.rate})")

@@ -41,7 +41,8 @@ __all__ = ["write_design", "write_simulation", "write_sweep", "write_index", "RE
 
 #: The result subdirectories of ``--out`` and what the index calls them.
 RESULTS = {"design": "Design: loops, recovery error, margins", "simulate": "Simulation of the scenarios",
-           "sweep": "Sweep over alpha x rho", "export": "The DVSC controller as C99 code (dvsc export)"}
+           "sweep": "Sweep over alpha x rho", "export": "The DVSC controller as C99 code (dvsc export)",
+           "campaign": "Monte Carlo campaign"}
 
 
 def _save(fig: Any, path: Path) -> None:
@@ -150,6 +151,12 @@ def write_design(run: Any, out: str | Path, cache_block: dict) -> Path:
                            "Riccati residual", "stable inside the layer", "G"], _design_rows(run))]
         if run.auto is not None:
             parts += [H.heading("Auto rho"), H.paragraph(run.auto.message)]
+        if run.rules is not None:
+            parts += [H.heading("Design rules (issue 11)")] + [H.paragraph(x) for x in run.rules.summary().splitlines()]
+        if run.optimize is not None:
+            head, rows = run.optimize.table()
+            parts += [H.heading("PES-optimal search (issue 11)"), H.paragraph(run.optimize.summary()),
+                      H.table(head, rows)]
         if run.servo is not None:
             parts += servo_parts(run)
             parts += [H.figure(f, cap) for f, cap in servo_figs]

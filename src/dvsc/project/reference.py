@@ -19,9 +19,10 @@ from pydantic_core import PydanticUndefined
 
 from .._format import num
 from .schema import LIMITS, DesignFile
+from .schema_servo import SERVO_LIMITS
 from .schema_messages import section_fields, unwrap_type
 
-__all__ = ["field_reference", "reference_rows", "LIMIT_TEXT"]
+__all__ = ["field_reference", "reference_rows", "LIMIT_TEXT", "SERVO_LIMIT_TEXT"]
 
 _NAMES = {"float": "number", "int": "integer", "bool": "true/false", "str": "string"}
 
@@ -179,6 +180,7 @@ def field_reference() -> str:
     lines += ["", "Limits (checked before anything is built; a file over a limit gets one message naming it):", "",
               "| limit | value | what it bounds |", "|---|---|---|"]
     lines += [f"| `{k}` | {v} | {LIMIT_TEXT[k]} |" for k, v in LIMITS.items()]
+    lines += [f"| `{k}` | {v} | {SERVO_LIMIT_TEXT[k]} |" for k, v in SERVO_LIMITS.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -199,4 +201,14 @@ LIMIT_TEXT = {
     "simulated_steps": "simulation steps of one command (family members x their scenarios, or sweep cells x the scenario)",
     "memory_mb": "estimated memory (MB) of one simulated scenario's recorded signals",
     "points": "frequency grid points",
+}
+
+#: What each of :data:`~dvsc.project.schema_servo.SERVO_LIMITS` bounds (README wording).
+SERVO_LIMIT_TEXT = {
+    "blocks": "`[[blocks]]` of the DVSC controller, and `[[baseline.blocks]]`",
+    "disturbances": "`[[disturbances]]`",
+    "rate": "samples per controller period of a sample file (`rate`)",
+    "sample_values": "values of one sample file",
+    "sample_file_bytes": "size of one sample file in bytes",
+    "pes_steps": "steps of the PES simulation of one loop (`pes.simulate_steps`, `pes.transient_steps`)",
 }

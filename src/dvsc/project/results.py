@@ -189,6 +189,8 @@ class DesignRun(Result):
         The ``[family]`` evaluation.
     servo : dvsc.project.servo_run.ServoDesign or None
         DVSC as implemented beside the baseline: margins, peak |S|, 3-sigma PES on every plant.
+    rules, optimize : RulesDesign, PesSearchResult or None
+        The design rules of issue 11 (``[rules]``, ``[optimize]``).
 
     Examples
     --------
@@ -210,6 +212,8 @@ class DesignRun(Result):
     auto: Any = None
     robustness: Any = None
     servo: Any = None
+    rules: Any = None
+    optimize: Any = None
 
     @property
     def spec(self) -> DesignSpec:
@@ -234,6 +238,8 @@ class DesignRun(Result):
             "auto_rho": None if self.auto is None else self.auto.to_dict(),
             "robustness": None if self.robustness is None else self.robustness.to_dict(),
             "servo": None if self.servo is None else self.servo.to_dict(),
+            "rules": None if self.rules is None else self.rules.to_dict(),
+            "optimize": None if self.optimize is None else self.optimize.to_dict(),
             "warnings": list(c.warnings), "notes": list(c.notes),
             "loops": {
                 "omega": self.omega,
@@ -264,6 +270,10 @@ class DesignRun(Result):
             lines.append("  auto rho: " + self.auto.message)
         if self.robustness is not None:
             lines.append("  robustness: " + self.robustness.summary())
+        if self.rules is not None:
+            lines += ["  rules: " + x for x in self.rules.summary().splitlines()]
+        if self.optimize is not None:
+            lines += ["  optimize: " + x for x in self.optimize.summary().splitlines()]
         if self.servo is not None:
             lines += ["  servo: " + x for x in self.servo.summary().splitlines()]
         return "\n".join(lines)

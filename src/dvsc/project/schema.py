@@ -61,6 +61,8 @@ from .schema_loop import (
 from .schema_messages import render_errors, unknown_key
 from .schema_plant import NAMED_MODELS, ModeSpec, PlantSpec
 from .schema_scenarios import ScenarioSpec, SignalSpec
+from .schema_campaign import CampaignSpec, CampaignTable
+from .schema_rules import OptimizeSpec, RulesSpec
 from .schema_servo import BaselineSpec, Blocks, Disturbances, PesSpec
 
 __all__ = [
@@ -136,6 +138,10 @@ class DesignFile(Checked):
         ``[[disturbances]]``, each picked by ``kind``.
     pes : PesSpec
         ``[pes]``.
+    campaign : CampaignTable or None
+        ``[campaign]`` (:mod:`dvsc.project.schema_campaign`).
+    rules, optimize : RulesSpec, OptimizeSpec or None
+        ``[rules]``, ``[optimize]`` (:mod:`dvsc.project.schema_rules`).
 
     Examples
     --------
@@ -163,6 +169,12 @@ class DesignFile(Checked):
     disturbances: Disturbances = fld((), "an array of tables [[disturbances]]: the drive's disturbances (rro, nrro, "
                                      "psd, sensor, force, samples) for the PES")
     pes: PesSpec = fld(PesSpec, "how the PES is scored (track pitch, output, simulated cross-check)", factory=True)
+    campaign: CampaignTable | None = fld(None, "a Monte Carlo campaign over members x seeds x design grid x scenarios "
+                                         "(dvsc campaign)")
+    rules: RulesSpec | None = fld(None, "design rules of issue 11: noise-weighted target, integral action, "
+                                  "units-invariant auto-rho, phi from the noise")
+    optimize: OptimizeSpec | None = fld(None, "PES-optimal search over alpha x rho x target weights, vs LQG and the "
+                                        "baseline")
 
 
 @dataclass(frozen=True, repr=False)
@@ -185,6 +197,10 @@ class DesignSpec(Result):
         The expanded ``[sweep]``.
     blocks, baseline, disturbances, pes
         The servo sections (:mod:`dvsc.project.schema_servo`).
+    campaign : CampaignSpec or None
+        The expanded ``[campaign]``.
+    rules, optimize : RulesSpec, OptimizeSpec or None
+        The design-rule sections.
     source : dict
         The parsed TOML.
 
@@ -211,6 +227,9 @@ class DesignSpec(Result):
     baseline: Any = None
     disturbances: tuple = ()
     pes: Any = None
+    campaign: CampaignSpec | None = None
+    rules: Any = None
+    optimize: Any = None
     source: dict = field(default_factory=dict, metadata={"json": False})
 
     @property
@@ -425,5 +444,6 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
         target=got["target"], dvsc=got["dvsc"], hyperplane=got["hyperplane"], observer=got["observer"],
         scenarios=tuple(got["scenarios"]), family=spec_parts["family"], sweep=spec_parts["sweep"],
         frequency=got["frequency"], blocks=tuple(got["blocks"]), baseline=got["baseline"],
-        disturbances=tuple(got["disturbances"]), pes=got["pes"], source=doc,
+        disturbances=tuple(got["disturbances"]), pes=got["pes"], campaign=spec_parts.get("campaign"),
+        rules=got["rules"], optimize=got["optimize"], source=doc,
     )

@@ -30,10 +30,10 @@ import math
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BeforeValidator, Discriminator, Tag
+from pydantic import AfterValidator, BeforeValidator, Discriminator, Tag
 
 from .._result import Result
-from .schema_base import LIMITS, Bool, Checked, Int, Num, Text, bad, fld, note, section  # noqa: I001
+from .schema_base import LIMITS, Bool, Checked, Int, Num, Text, fld, note, section
 from .schema_base import vector
 from .schema_family import FamilySpec, FamilyTable, RangeSpec, expand_family
 from .schema_messages import near
@@ -123,6 +123,30 @@ def _metrics(v: Any) -> tuple[str, ...]:
     return tuple(v)
 
 
+def _grid_check(key: str, lo: float, hi: float, what: str):
+    """A validator of one grid axis (runs even when other keys of the section have problems)."""
+
+    def check(v: Any) -> Any:
+        from .schema_base import _fail
+
+        if isinstance(v, RangeSpec):
+            if key != "alpha" and (v.start <= 0 or v.stop <= 0):
+                raise _fail(" (a range with start > 0 and stop > 0)")
+            vals = v.values(log=key == "rho")
+        elif isinstance(v, tuple):
+            vals = v
+        else:
+            return v
+        for x in vals:
+            if not (lo < x < hi) or (key == "alpha" and x == 0):
+                raise _fail(f" ({what}; {x:g} is not)")
+        if len(set(vals)) != len(vals):
+            raise _fail(f" (distinct {key} values)")
+        return v
+
+    return AfterValidator(check)
+
+
 def _grid_tag(v: Any) -> str:
     if isinstance(v, str):
         return "designed"
@@ -142,7 +166,19 @@ Metrics = Annotated[tuple[str, ...], BeforeValidator(_metrics)]
 
 @section
 class CampaignTable(Checked):
-    """``[campaign]``: the axes of a Monte Carlo campaign, what each run keeps, and how the work is cut."""
+    """``[campaign]``: the axes of a Monte Carlo campaign, what each run keeps, and how the work is cut.
+
+    Attributes
+    ----------
+    members, family, seeds, seed, alpha, rho, phi, scenarios, horizon, metric_start, metrics, chunk_size, max_chunk_memory_mb, keep_series
+        The keys (each field's description says what it expects).
+
+    Examples
+    --------
+    >>> t = CampaignTable(seeds=3, rho={"start": 1e2, "stop": 1e6, "num": 3})
+    >>> t.seed_values(), t.values("rho"), t.values("alpha")
+    ((0, 1, 2), (100.0, 10000.0, 1000000.0), None)
+    """
 
     members: Literal["both", "family", "nominal"] = fld(
         "both", "which plants: 'both' (the nominal plant and the family's members), 'family' (the members only) "
@@ -154,11 +190,12 @@ class CampaignTable(Checked):
         4, "the disturbance realizations: a count (seeds 0, 1, ...) or a list of distinct integers >= 0")
     seed: Int = fld(0, "the campaign's base seed, an integer >= 0 (every run's random numbers derive from it, "
                     "the run's seed and its scenario)", ge=0)
-    alpha: GridValues = fld(AS_DESIGNED, "'as designed', a list of alpha values in (-1, 1), not 0, or a table "
+    alpha: Annotated[GridValues, _grid_check("alpha", -1.0, 1.0, "alpha inside (-1, 1) and not 0, eq. 2.47")] = fld(
+        AS_DESIGNED, "'as designed', a list of alpha values in (-1, 1), not 0, or a table "
                             "{start, stop, num}")
-    rho: GridValues = fld(AS_DESIGNED, "'as designed', a list of qLTR weights rho > 0, or a table {start, stop, "
+    rho: Annotated[GridValues, _grid_check("rho", 0.0, math.inf, "rho > 0")] = fld(AS_DESIGNED, "'as designed', a list of qLTR weights rho > 0, or a table {start, stop, "
                           "num} (log spaced)")
-    phi: GridValues = fld(AS_DESIGNED, "'as designed', a list of boundary-layer widths phi > 0, or a table "
+    phi: Annotated[GridValues, _grid_check("phi", 0.0, math.inf, "phi > 0")] = fld(AS_DESIGNED, "'as designed', a list of boundary-layer widths phi > 0, or a table "
                           "{start, stop, num}")
     scenarios: tuple[Text, ...] | None = fld(None, "the names of the [[scenarios]] each run simulates (default all)",
                                              max_length=LIMITS["scenarios"])
@@ -174,26 +211,6 @@ class CampaignTable(Checked):
 
     def _problems(self) -> list:
         out = []
-        for key, lo, hi, what in (("alpha", -1.0, 1.0, "alpha values inside (-1, 1) and not 0 (eq. 2.47)"),
-                                  ("rho", 0.0, math.inf, "rho values > 0"), ("phi", 0.0, math.inf, "phi values > 0")):
-            v = getattr(self, key)
-            if isinstance(v, RangeSpec):
-                if key != "alpha" and (v.start <= 0 or v.stop <= 0):
-                    out.append(bad((key,), {"start": v.start, "stop": v.stop, "num": v.num},
-                                   "a range with start > 0 and stop > 0"))
-                    continue
-                vals = v.values(log=key == "rho")
-            elif isinstance(v, tuple):
-                vals = v
-            else:
-                continue
-            for x in vals:
-                if not (lo < x < hi) or (key == "alpha" and x == 0):
-                    out.append(bad((key,), list(vals), f"{what}; {x:g} is not"))
-                    break
-            else:
-                if len(set(vals)) != len(vals):
-                    out.append(bad((key,), list(vals), f"distinct {key} values"))
         if self.members == "nominal" and self.family is not None:
             out.append(note(("family",), "is not used with campaign.members = 'nominal'"))
         return out
@@ -212,7 +229,17 @@ class CampaignTable(Checked):
 
 @section
 class CampaignFile(Checked):
-    """A file's ``[campaign]`` alone, for messages while the section is validated apart from the rest."""
+    """A file's ``[campaign]`` alone, for messages while the section is validated apart from the rest.
+
+    Attributes
+    ----------
+    campaign : CampaignTable
+
+    Examples
+    --------
+    >>> list(CampaignFile.__pydantic_fields__)
+    ['campaign']
+    """
 
     campaign: CampaignTable = fld(..., "the Monte Carlo campaign")
 
@@ -296,6 +323,11 @@ def check_campaign(table: CampaignTable, got: dict, scenario_names: list[str] | 
     -------
     (CampaignSpec or None, list of str)
         The campaign and no problems, or None and the problems (messages without the file name).
+
+    Raises
+    ------
+    AttributeError
+        ``got`` holds objects that are not validated sections.
 
     Examples
     --------

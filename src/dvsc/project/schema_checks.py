@@ -186,7 +186,8 @@ def cross_checks(got: dict, doc: dict) -> tuple[dict, list[str]]:
     Returns
     -------
     (dict, list of str)
-        ``{"family": FamilySpec | None, "sweep": SweepSpec | None}`` and the problems.
+        ``{"family": FamilySpec | None, "sweep": SweepSpec | None, "campaign": CampaignSpec | None}`` and the
+        problems.
     """
     plant = got.get("plant")
     ts = plant.ts if plant is not None else None
@@ -228,4 +229,10 @@ def cross_checks(got: dict, doc: dict) -> tuple[dict, list[str]]:
             sweep = expand_sweep(t)
     problems += _work(got, family, sweep)
     problems += servo_checks(got)
-    return {"family": family, "sweep": sweep}, problems
+    campaign = None
+    if got.get("campaign") is not None:
+        from .schema_campaign import check_campaign
+
+        campaign, more = check_campaign(got["campaign"], got, names, family)
+        problems += more
+    return {"family": family, "sweep": sweep, "campaign": campaign}, problems

@@ -119,6 +119,6 @@ def servo_checks(got: dict) -> list[str]:
     for i, s in enumerate(got.get("scenarios") or ()):
         if s.kind == "track-following" and not items:
             out.append(f"scenarios[{i}]: a 'track-following' scenario needs [[disturbances]] (it runs under them)")
-        if "target" in got:
-            out += _target(got["target"], items)
+    if "target" in got and "disturbances" in got:
+        out += _target(got["target"], items)
     return out

@@ -213,7 +213,8 @@ class SweepSpec(Result):
     scenario: str | None = None
 
 
-def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) -> tuple[FamilySpec | None, list]:
+def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None, *, cap: int = LIMITS["members"]
+                  ) -> tuple[FamilySpec | None, list]:
     """The members of ``t`` on ``plant``, or the problems (``(key path, expected-or-note, value)``).
 
     Parameters
@@ -224,6 +225,8 @@ def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) 
         The nominal plant (None when it is invalid: only size checks run).
     scenario_names : list of str or None
         The file's scenario names (None when the scenarios are invalid).
+    cap : int
+        Most members (``LIMITS["members"]`` for ``dvsc design``; a campaign may allow more).
 
     Returns
     -------
@@ -236,11 +239,11 @@ def expand_family(t: FamilyTable, plant: Any, scenario_names: list[str] | None) 
         if (t.grid or t.factors) else 0
     n_list = len(t.members) if t.members else 0
     total = n_grid * n_list if (t.combine == "product" and n_grid and n_list) else n_grid + n_list
-    if total > LIMITS["members"]:
+    if total > cap:
         what = f"{n_grid} grid combinations" + (f" {'x' if t.combine == 'product' else '+'} {n_list} listed members"
                                                 if n_list else "")
         return None, [("family.grid" if t.grid else "family.factors" if t.factors else "family.members",
-                       f"makes {what} = {total} members; at most {LIMITS['members']} "
+                       f"makes {what} = {total} members; at most {cap} "
                        "(use fewer values or list the members you need)")]
     if t.scenarios is not None and scenario_names is not None:
         for x in t.scenarios:

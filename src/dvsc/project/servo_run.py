@@ -169,7 +169,8 @@ def _baseline(chk: Any) -> tuple[Any, list[str]]:
                f"{num(p['integral_hz'])} Hz (kp = {num(p['kp'])}, ki = {num(p['ki'])}, kd = {num(p['kd'])})"]
 
 
-def servo_design(chk: Any, analysis: Any, observer: Any, *, members: list, say: Callable[[str], None]) -> ServoDesign:
+def servo_design(chk: Any, analysis: Any, observer: Any, *, members: list, say: Callable[[str], None],
+                 rules: Any = None) -> ServoDesign:
     """DVSC as implemented and the baseline on the nominal plant and ``members`` (module docstring).
 
     Parameters
@@ -182,6 +183,8 @@ def servo_design(chk: Any, analysis: Any, observer: Any, *, members: list, say: 
     members : list of dvsc.pipeline.FamilyMember
         The family (may be empty).
     say : callable
+    rules : dvsc.pipeline.rules_design.RulesDesign, optional
+        With ``[rules]``: its design is THE DVSC controller (``G``, parameters, observer with feedforward).
 
     Returns
     -------
@@ -197,8 +200,19 @@ def servo_design(chk: Any, analysis: Any, observer: Any, *, members: list, say: 
 
     spec, plant, setup = chk.spec, chk.plant, chk.servo
     baseline, notes = _baseline(chk)
-    dvsc = SV.dvsc_controller(plant, analysis.G, chk.parameters, observer, feedforward=spec.observer.feedforward,
-                              switching=spec.dvsc.switching, setup=setup, name="DVSC")
+    if rules is not None:
+        params = rules.parameters
+        dvsc = SV.dvsc_controller(plant, rules.G, params, rules.observer, feedforward=bool(np.any(
+            rules.observer.observer.d_row != 0)), switching=spec.dvsc.switching, setup=setup, name="DVSC")
+        notes.append("the DVSC design is the one of [rules] (issue 11), not of [dvsc] / [hyperplane] / [observer]")
+    else:
+        params = chk.parameters
+        dvsc = SV.dvsc_controller(plant, analysis.G, params, observer, feedforward=spec.observer.feedforward,
+                                  switching=spec.dvsc.switching, setup=setup, name="DVSC")
+    if setup.disturbances:
+        from .rules_run import layer_warnings
+
+        notes += [f"DVSC boundary layer: {w}" for w in layer_warnings(SV.loop_of(plant, dvsc, setup), params.phi)]
     controllers: dict = {"DVSC": dvsc}
     if baseline is not None:
         bname = baseline.name if baseline.name != "DVSC" else "baseline"

@@ -128,6 +128,28 @@ kind = "step"
 {sweep}
 # [frequency]             # analysis grid (rad/s): default Nyquist/1e5 .. Nyquist, 600 points
 # points = 600
+
+# Servo loops (issue 10): DVSC as implemented next to a baseline, scored by the 3-sigma PES
+# (see examples/resonant_drive.toml and the README section "Servo loops as drive engineers score them").
+# [[blocks]]              # fixed blocks of the DVSC controller: notch | peak | sos | tf | ss
+# kind = "notch"
+# at = "input"            # "input": at its output (before the plant); "output": at its measurement
+# center_hz = 3000
+# depth_db = 20
+# width_hz = 1000
+# [baseline]              # pid (gains kp, ki, kd, tau, or crossover_hz to tune it) | lead-lag | tf | ss
+# kind = "pid"
+# crossover_hz = 500
+# phase_margin_deg = 40
+# [[disturbances]]        # rro | nrro (filter) | psd (table) | sensor | force | samples (a file)
+# kind = "rro"
+# spindle_hz = 120
+# amplitudes = [1e-3, 5e-4]
+# [[disturbances]]
+# kind = "sensor"
+# std = 1e-4
+# [pes]
+# track_pitch = 0.1       # output units (default 1 / plant.tpi)
 '''
 
 _SWEEP_ON = '''

@@ -1,0 +1,249 @@
+"""A numpy reference simulation of the dual-stage loop with the microactuator's stroke limit (issue 17).
+
+One step ``k`` (track following, ``r = 0``)::
+
+    y_p     = C_p x                                  PZT displacement of the linear model
+    y_p,eff = clip(y_p, -stroke, stroke)             the end stop: the head never moves the PZT further
+    y       = C_v x + y_p,eff,   y_m = y + d_out + n
+    u       = controller(y_m)                        DVSC: the full law (sat / sgn / unit vector); baseline: LTI
+    u_a     = [u_vcm, clip(u_pzt, -u_max, u_max)]    command limit u_max = stroke / |PZT static gain|
+    x(k+1)  = A x + B (u_a + [d_in, 0]);   the controller is updated with u_a (what the actuators got)
+
+so the stroke limit is honoured by construction on the head position, and the
+report says how often and how far the loop pushed against it:
+``fraction_at_limit`` (share of scored steps with the end stop or the command
+limit active), ``worst_excursion`` (largest ``|y_p| / stroke`` the linear
+model asked for), ``max_displacement`` (largest ``|y_p,eff|``, never above the
+stroke). Disturbances are one realization of the models
+(:func:`dvsc.pipeline.servo_sim.realize`). Without a stroke (``stroke=None``)
+the loop is linear for a linear controller and its simulated 3-sigma PES
+matches :func:`dvsc.analysis.mimo.mimo_analysis` (tests/dual).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .._format import num, percent
+from .._result import Result
+from .._validate import as_positive, positive_int
+from ..errors import InputError
+from .servo_parts import ServoSetup
+from .servo_sim import realize
+
+__all__ = ["DualSimulation", "simulate_dual", "TRANSIENT_STEPS"]
+
+#: Steps run before scoring (the loops settle in a few hundred; the slowest observer pole of the examples
+#: has a time constant of ~100 steps)
+TRANSIENT_STEPS = 2048
+
+
+@dataclass(frozen=True, repr=False)
+class DualSimulation(Result):
+    """One stroke-limited run of a dual-stage loop (module docstring).
+
+    Attributes
+    ----------
+    controller : str
+    steps : int
+        Scored steps.
+    three_sigma, three_sigma_percent : float, float or None
+        3 standard deviations of the PES over the scored steps (output units, % of track pitch).
+    pzt_three_sigma : float
+        Of the effective PZT displacement.
+    stroke : float or None
+    fraction_at_limit : float
+        Scored steps with the end stop or the command limit active.
+    fraction_command_limited : float
+    worst_excursion : float or None
+        Largest ``|y_p| / stroke`` of the linear model.
+    max_displacement : float
+        Largest ``|y_p,eff|`` (at most the stroke).
+    fraction_outside : float or None
+        DVSC: scored steps with ``S`` outside the boundary layer.
+    pes, pzt, pzt_demand, u : ndarray
+        Scored series (not in ``to_dict``).
+
+    Examples
+    --------
+    >>> DualSimulation("x", 10, 0.1, None, 0.01, 0.1, 0.0, 0.0, 0.5, 0.05, None).summary()
+    'x: 3-sigma PES 0.1; PZT 3-sigma 0.01; at the stroke limit 0 % of the time, worst excursion 50 % of stroke'
+    """
+
+    _plot_kind: ClassVar[str | None] = None
+
+    controller: str
+    steps: int
+    three_sigma: float
+    three_sigma_percent: float | None
+    pzt_three_sigma: float
+    stroke: float | None
+    fraction_at_limit: float
+    fraction_command_limited: float
+    worst_excursion: float | None
+    max_displacement: float
+    fraction_outside: float | None
+    pes: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
+    pzt: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
+    pzt_demand: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
+    u: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
+
+    def summary(self) -> str:
+        """One line: 3-sigma PES, PZT use, time at the limit and the worst excursion."""
+        pct = "" if self.three_sigma_percent is None else f" = {percent(self.three_sigma_percent)} of track"
+        lim = ("" if self.stroke is None else
+               f"; at the stroke limit {percent(100 * self.fraction_at_limit)} of the time, worst excursion "
+               f"{percent(100 * self.worst_excursion)} of stroke")
+        return f"{self.controller}: 3-sigma PES {num(self.three_sigma)}{pct}; PZT 3-sigma {num(self.pzt_three_sigma)}{lim}"
+
+
+def _law_step(ctrl: Any) -> tuple[Any, Any]:
+    """``(output, update)`` closures of the controller in applied form (module docstring)."""
+    kind = type(ctrl).__name__
+    if kind == "MultiImplementedController":
+        law = ctrl.law
+        Aa, Ba, Ca, _ = ctrl.applied_form()
+        G, K, phi, sw = law.G, law.K, law.phi, law.switching
+        GIA = G - G @ law.A
+        GBi = np.linalg.inv(law.GB)
+        H = ctrl.H[:, 0]
+        nB = law.B
+
+        def out(xk: np.ndarray, ym: float) -> tuple[np.ndarray, np.ndarray]:
+            S = -(G @ xk)
+            w = S / phi
+            if sw == "sat":
+                s = np.clip(w, -1.0, 1.0)
+            elif sw == "sgn":
+                s = np.sign(S)
+            else:
+                s = w / max(float(np.sqrt(w @ w)), 1.0)
+            return GBi @ (GIA @ xk + K * s), S
+
+        def upd(xk: np.ndarray, ym: float, ua: np.ndarray) -> np.ndarray:
+            return Aa @ xk + H * ym + nB @ ua
+
+        return out, upd
+    if kind == "DualBaseline":
+        Aa, Ba, Ca, Da = ctrl.applied_form()
+
+        def out_b(xk: np.ndarray, ym: float) -> tuple[np.ndarray, None]:
+            return Ca @ xk - Da[:, 0] * ym, None  # e = -y_m; the applied input does not feed u through
+
+        def upd_b(xk: np.ndarray, ym: float, ua: np.ndarray) -> np.ndarray:
+            return Aa @ xk - Ba[:, 0] * ym + Ba[:, 1] * ua[1]
+
+        return out_b, upd_b
+    raise InputError(f"controller must be a MultiImplementedController or a DualBaseline; got {kind}")
+
+
+def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: int = 1 << 14,
+                  transient_steps: int = TRANSIENT_STEPS, stroke: float | None | str = "plant",
+                  command_limit: bool = True, linear: bool = False, seed: int | None = None,
+                  name: str = "controller") -> DualSimulation:
+    """Simulate the dual-stage loop with the stroke limit (module docstring).
+
+    Parameters
+    ----------
+    plant : DualStagePlant
+    controller : MultiImplementedController or DualBaseline
+    setup : ServoSetup
+        Disturbances (``input`` ones enter at the VCM input), track pitch, seed.
+    n_steps : int
+        Scored steps.
+    transient_steps : int
+        Steps run first and not scored.
+    stroke : float, None or "plant"
+        The limit (output units); ``None``: no limit; default the plant's.
+    command_limit : bool
+        Also clip the PZT command at ``stroke / |static gain|``.
+    linear : bool
+        DVSC: use the linear law inside the layer everywhere (``u = -F x_hat``).
+    seed : int, optional
+        Overrides ``setup.seed``.
+    name : str
+
+    Returns
+    -------
+    DualSimulation
+
+    Raises
+    ------
+    InputError
+        Not a dual-stage plant, an unknown controller, bad counts or stroke.
+
+    Examples
+    --------
+    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.design.dual_baseline import tune_dual_baseline
+    >>> from dvsc.models.disturbances import sensor_noise
+    >>> p = example_dual_stage()
+    >>> b = tune_dual_baseline(p, vcm_crossover_hz=800.0, pzt_crossover_hz=2500.0)
+    >>> r = simulate_dual(p, b, ServoSetup(disturbances=(sensor_noise(1e-3),), track_pitch=0.1), n_steps=512)
+    >>> r.max_displacement <= p.stroke, r.steps
+    (True, 512)
+    """
+    if not hasattr(plant, "block") or not hasattr(plant, "pzt"):
+        raise InputError(f"plant must be a DualStagePlant; got {type(plant).__name__}")
+    n = positive_int(n_steps, "n_steps")
+    tr = 0 if transient_steps == 0 else positive_int(transient_steps, "transient_steps")
+    st = plant.stroke if (isinstance(stroke, str) and stroke == "plant") else stroke
+    if isinstance(st, str):
+        raise InputError(f"stroke must be a number, None or 'plant'; got {st!r}")
+    st = None if st is None else as_positive(st, "stroke")
+    if linear and type(controller).__name__ == "MultiImplementedController":
+        Ak, Bk, Ck, _ = controller.applied_form()
+        F, H, Bm = controller.law.F, controller.H[:, 0], controller.law.B
+
+        def out(xk, ym):
+            return -(F @ xk), -(controller.law.G @ xk)
+
+        def upd(xk, ym, ua):
+            return Ak @ xk + H * ym + Bm @ ua
+    else:
+        out, upd = _law_step(controller)
+    ts = plant.ts
+    total = n + tr
+    setup_s = setup if seed is None else ServoSetup(**{**{f: getattr(setup, f) for f in setup.__dataclass_fields__},
+                                                      "seed": seed})
+    d = realize(setup_s, total, ts, samples=False)
+    d_in, d_out = np.asarray(d["input"], float).reshape(total, -1)[:, 0], d["output"] + d["sensor"]
+    A, B = plant.A, plant.B
+    Cp = plant.C[1]
+    Cv = plant.C[0] - Cp  # the VCM's part of the head position (input blocks add states to neither row)
+    u_max = math.inf if (st is None or not command_limit or not math.isfinite(plant.pzt.dc_gain)) \
+        else st / abs(plant.pzt.dc_gain)
+    phi = getattr(getattr(controller, "law", None), "phi", None)
+    x = np.zeros(A.shape[0])
+    xk = np.zeros(controller.A.shape[0])
+    pes, pzt, dem, uu = np.empty(total), np.empty(total), np.empty(total), np.empty((total, 2))
+    stop, clipped, outside = np.zeros(total, bool), np.zeros(total, bool), np.zeros(total, bool)
+    for k in range(total):
+        yp = float(Cp @ x)
+        ye = yp if st is None else min(max(yp, -st), st)
+        y = float(Cv @ x) + ye
+        ym = y + d_out[k]
+        u, S = out(xk, ym)
+        ua = u.copy()
+        if abs(ua[1]) > u_max:
+            ua[1] = math.copysign(u_max, ua[1])
+            clipped[k] = True
+        if S is not None and phi is not None:
+            outside[k] = bool(np.any(np.abs(S) > phi))
+        x = A @ x + B @ np.array([ua[0] + d_in[k], ua[1]])
+        xk = upd(xk, ym, ua)
+        pes[k], pzt[k], dem[k], uu[k] = ym, ye, yp, ua
+        stop[k] = st is not None and abs(yp) > st
+    sl = slice(tr, total)
+    pitch = setup.track_pitch
+    three = 3.0 * float(np.std(pes[sl]))
+    lim = stop[sl] | clipped[sl]
+    return DualSimulation(
+        name, n, three, None if pitch is None else 100.0 * three / pitch, 3.0 * float(np.std(pzt[sl])), st,
+        float(np.mean(lim)), float(np.mean(clipped[sl])), None if st is None else float(np.max(np.abs(dem[sl])) / st),
+        float(np.max(np.abs(pzt[sl]))), None if phi is None else float(np.mean(outside[sl])),
+        pes[sl], pzt[sl], dem[sl], uu[sl])

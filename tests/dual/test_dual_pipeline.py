@@ -1,0 +1,61 @@
+"""Design steps for dual-stage drives (issue 17): family, target, DVSC design, searches, family scores."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dvsc.errors import DesignError
+from dvsc.pipeline.dual import dual_family, dual_target, evaluate_dual_family
+from dvsc.pipeline.dual_search import feasibility, search_dual_baseline, search_dual_dvsc
+
+
+def test_family_over_temperature_and_pzt_gain(plant):
+    fam = dual_family(plant)
+    assert len(fam) == 9 and fam[4][0] == "room, PZT nominal"
+    hot = dict(fam)["hot, PZT +5%"]
+    assert abs(hot.pzt.dc_gain / plant.pzt.dc_gain - 1.05) < 1e-12
+    assert abs(hot.vcm.modes[1][1] / plant.vcm.modes[1][1] - 0.97) < 1e-12
+
+
+def test_target_crossover_and_dvsc_design(plant, setup, dvsc_design):
+    t = dual_target(plant, crossover_hz=1800.0)
+    assert abs(t.crossover / (2 * np.pi) - 1800.0) < 1e-3
+    d = dvsc_design
+    assert d.analysis.stable
+    # the boundary layers come from the noise: phi_i = 4 sigma_{S_i}; K_i = phi_i (1 - alpha_i) (eq. 2.42)
+    assert np.allclose(d.parameters.phi, 4.0 * d.sigma_S) and np.allclose(d.parameters.K, d.parameters.phi * 1.5,
+                                                                          rtol=0.1)
+    assert np.allclose(d.controller.law.alpha, d.alphas)
+    assert d.hyperplane.riccati_residual < 1e-10 and d.hyperplane.structure_error < 1e-6
+
+
+def test_searches_respect_floors_and_stroke(plant, setup):
+    r = search_dual_dvsc(plant, setup, crossovers_hz=[2000.0], rhos=[1e4, 1e6], pzt_weights=[1.0],
+                         alphas=[(-0.5, -0.6)])
+    assert r.n_feasible >= 1 and feasibility(r.best_analysis) is None
+    best = min(p["pes_percent"] for p in r.points if p["feasible"])
+    assert r.best_analysis.three_sigma_percent == pytest.approx(best, rel=1e-12)
+    with pytest.raises(DesignError, match="of stroke"):
+        search_dual_dvsc(plant, setup, crossovers_hz=[2000.0], rhos=[1e6], pzt_weights=[1.0], alphas=[(-0.5, -0.6)],
+                         stroke_fraction=1e-6)
+    b = search_dual_baseline(plant, setup, vcm_crossovers_hz=[800.0, 1000.0], pzt_crossovers_hz=[3000.0])
+    assert b.best.parameters["pzt"]["crossover_hz"] == 3000.0 and b.n_feasible >= 1
+
+
+def test_family_scores_name_the_worst_member(plant, setup, baseline, dvsc_design):
+    fam = dual_family(plant, temperatures=[("cold", 1.03, 0.8), ("room", 1.0, 1.0)], pzt_gains=[1.05])
+    f = evaluate_dual_family(fam, {"baseline": baseline, "DVSC": dvsc_design.controller}, setup)
+    assert f.members == ("cold, PZT +5%", "room, PZT +5%")
+    rows = f.rows["baseline"]
+    assert all(r.stable for r in rows) and f.n_stable["baseline"] == 2
+    worst = max(rows, key=lambda r: r.three_sigma)
+    assert f.worst["baseline"]["three_sigma_percent"] == {"value": worst.three_sigma_percent, "member": worst.member}
+    assert f.worst_member["baseline"][0] == worst.member
+    assert f.mean["baseline"]["three_sigma_percent"] == pytest.approx(np.mean([r.three_sigma_percent for r in rows]))
+    # the DVSC designed on the nominal model without notches relies on cancelling the VCM modes: a 3 %
+    # frequency shift with 20 % less damping (cold) destabilises it, and the summary says so first
+    d = f.rows["DVSC"]
+    assert d[1].stable and not d[0].stable
+    assert f.worst_member["DVSC"] == ("cold, PZT +5%", f"closed loop UNSTABLE ({d[0].unstable_reason})")
+    assert "rows" in f.to_dict()

@@ -1,0 +1,68 @@
+"""The stroke-limited simulation (issue 17, Done when: the stroke limit is honoured in simulation; inside the
+layer the nonlinear law equals the linear feedback; analytic and simulated 3-sigma agree)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dvsc.analysis.mimo import dual_loop, mimo_analysis
+from dvsc.errors import InputError
+from dvsc.pipeline.dual import design_dual_dvsc
+from dvsc.pipeline.dual_sim import simulate_dual
+
+#: analytic vs simulated 3-sigma on 2^15 correlated samples: the standard deviation of the estimate is
+#: ~1.5 %; 6 % leaves four of those (fixed seed, so the test is deterministic)
+SIM_RTOL = 0.06
+N_STEPS = 1 << 15
+
+
+def test_analytic_and_simulated_three_sigma_agree_without_a_stroke(plant, setup, baseline):
+    a = mimo_analysis(dual_loop(plant, baseline, disturbances=setup.disturbances))
+    r = simulate_dual(plant, baseline, setup, n_steps=N_STEPS, stroke=None, name="baseline")
+    assert abs(r.three_sigma / a.three_sigma - 1) < SIM_RTOL
+    assert abs(r.pzt_three_sigma / a.pzt_three_sigma - 1) < SIM_RTOL
+    assert r.fraction_at_limit == 0 and r.worst_excursion is None
+
+
+def test_the_stroke_limit_is_honoured(plant, setup, baseline):
+    small = 0.4 * mimo_analysis(dual_loop(plant, baseline, disturbances=setup.disturbances)).pzt_three_sigma
+    r = simulate_dual(plant, baseline, setup, n_steps=4096, stroke=small)
+    assert r.max_displacement <= small  # the head never sees more than the stroke
+    assert np.all(np.abs(r.pzt) <= small)
+    assert 0 < r.fraction_at_limit < 1 and r.worst_excursion > 1
+    u_max = small / plant.pzt.dc_gain
+    assert np.all(np.abs(r.u[:, 1]) <= u_max * (1 + 1e-15)) and r.fraction_command_limited > 0
+    # a stroke the loop never reaches changes nothing
+    big = simulate_dual(plant, baseline, setup, n_steps=4096, stroke=1e3)
+    free = simulate_dual(plant, baseline, setup, n_steps=4096, stroke=None)
+    assert big.fraction_at_limit == 0 and np.array_equal(big.pes, free.pes)
+
+
+def test_inside_the_layer_the_nonlinear_law_is_the_linear_loop(plant, setup, dvsc_design):
+    k = dvsc_design.controller
+    nl = simulate_dual(plant, k, setup, n_steps=4096, stroke=None)
+    lin = simulate_dual(plant, k, setup, n_steps=4096, stroke=None, linear=True)
+    assert nl.fraction_outside == 0  # phi = 4 sigma_S: the run stays in the layer
+    assert np.allclose(nl.pes, lin.pes, rtol=0, atol=1e-12 * np.abs(lin.pes).max())
+    # a layer far thinner than the noise: the switching acts and the loops differ
+    thin = design_dual_dvsc(plant, dvsc_design.target, setup=setup, alphas=dvsc_design.alphas, rho=dvsc_design.rho,
+                            phi=1e-3 * dvsc_design.parameters.phi)
+    r = simulate_dual(plant, thin.controller, setup, n_steps=2048, stroke=None)
+    assert r.fraction_outside > 0.5
+    assert not np.allclose(r.pes, simulate_dual(plant, thin.controller, setup, n_steps=2048, stroke=None,
+                                                linear=True).pes)
+
+
+def test_dvsc_with_the_stroke_limit(plant, setup, dvsc_design):
+    k = dvsc_design.controller
+    small = 0.5 * dvsc_design.analysis.pzt_three_sigma
+    r = simulate_dual(plant, k, setup, n_steps=4096, stroke=small, name="DVSC")
+    assert r.max_displacement <= small and r.fraction_at_limit > 0
+    assert np.isfinite(r.three_sigma)
+    assert "stroke limit" in r.summary()
+
+
+def test_bad_arguments():
+    with pytest.raises(InputError, match="DualStagePlant"):
+        simulate_dual("plant", None, None)
