@@ -59,3 +59,34 @@ def test_family_scores_name_the_worst_member(plant, setup, baseline, dvsc_design
     assert d[1].stable and not d[0].stable
     assert f.worst_member["DVSC"] == ("cold, PZT +5%", f"closed loop UNSTABLE ({d[0].unstable_reason})")
     assert "rows" in f.to_dict()
+
+
+def test_input_blocks_reduced_models_and_notches(plant):
+    from dvsc.lti.freqresp import freqresp
+    from dvsc.pipeline.dual import mode_notches
+
+    v, p = mode_notches(plant)
+    assert len(v) == 6 and p[0].name == "Nyquist zero"
+    blocked = plant.with_input_blocks(v, p)
+    w = 2 * np.pi * np.array([100.0, 2900.0, 7000.0])
+    P = freqresp(plant.A, plant.B, plant.C, plant.D, w, dt=plant.ts)
+    Pb = freqresp(blocked.A, blocked.B, blocked.C, blocked.D, w, dt=plant.ts)
+    Nv = np.prod([b.freqresp(w) for b in v], axis=0)
+    Np = np.prod([b.freqresp(w) for b in p], axis=0)
+    assert np.allclose(Pb[:, :, 0], P[:, :, 0] * Nv[:, None], rtol=1e-9)
+    assert np.allclose(Pb[:, :, 1], P[:, :, 1] * Np[:, None], rtol=1e-9)
+    # a family member keeps the blocks; a reduced model keeps the PZT's static gain
+    member = blocked.perturbed(vcm={"frequency": 1.03})
+    assert member.A.shape == blocked.A.shape and member.input_blocks == blocked.input_blocks
+    red = plant.reduced(1, 1)
+    assert red.n == 2 + 1 + 2 + 1 and abs(red.pzt.dc_gain - plant.pzt.dc_gain) < 1e-15
+
+
+def test_study_quick_runs_end_to_end():
+    from dvsc.pipeline.dual_study import dual_stage_study
+
+    s = dual_stage_study(quick=True, single_stage=False, sim_steps=256)
+    assert s.family.controllers == ("dual-stage DVSC", "dual-stage baseline")
+    assert len(s.members) == 3 and "| dual-stage baseline" in s.table()
+    for sim in s.simulations.values():
+        assert sim.max_displacement <= sim.stroke

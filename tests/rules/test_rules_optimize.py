@@ -80,6 +80,8 @@ def test_trade_off_table_and_figure():
     assert labels[0].startswith("DVSC PES-optimal") and labels[1].startswith("DVSC plain qLTR")
     assert any(lab.startswith("LQG prediction") for lab in labels) and labels[-1] == "baseline PID+notch"
     assert all(len(row) == len(header) for row in rows)
+    th, trows = res.tradeoff_table()
+    assert [r[0] for r in trows] == ["alpha"] * 2 + ["rho_rel"] * 3 and all(len(r) == len(th) for r in trows)
     from dvsc.pipeline.rules import probability_of_sigmas
 
     assert res.phi is not None and res.phi.check.fraction_inside == pytest.approx(probability_of_sigmas(4.0), abs=1e-9)

@@ -46,6 +46,7 @@ import numpy as np
 from .._format import db, deg, num, percent, quantity
 from .._result import Result
 from .._validate import as_positive, as_system
+from ..design.blocks import SAMPLE_TIME_RTOL
 from ..errors import InputError
 from ..lti.freqresp import ReducedSystems
 from ..models.disturbances import as_disturbances
@@ -85,7 +86,7 @@ def _controller(controller: Any, ts: float) -> tuple[tuple, tuple, str]:
     if B.shape[1] != 2 or C.shape[0] < 2:
         raise InputError(f"the controller needs inputs [y_m, r] and outputs [u_vcm, u_pzt, ...]; got "
                          f"{C.shape[0]}x{B.shape[1]}")
-    if abs(step - ts) > 1e-9 * ts:
+    if abs(step - ts) > SAMPLE_TIME_RTOL * ts:
         raise InputError(f"the controller runs at ts = {step:g} s but the plant at {ts:g} s")
     return (A, B, C, D), extra, k
 

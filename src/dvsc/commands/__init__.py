@@ -8,6 +8,7 @@ import typer
 def register_all(app: typer.Typer) -> None:
     # Each command module registers its own commands; order = order in --help.
     from . import campaign as _campaign
+    from . import export as _export
     from . import init as _init
     from . import models as _models
     from . import project as _project
@@ -19,4 +20,5 @@ def register_all(app: typer.Typer) -> None:
     _init.register(app)
     _tune.register(app)
     _campaign.register(app)
+    _export.register(app)
     _models.register(app)

@@ -20,8 +20,8 @@ from scipy.linalg import lapack as _lp
 
 from ..errors import NumericalError
 
-__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_factor_solve", "lu_inverse", "rcond", "cholesky", "balance",
-           "dsyevd", "eigh_failed"]
+__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_factor_solve", "lu_inverse", "inverse_or_none", "rcond", "cholesky", "balance",
+           "balance_matrix", "norm1", "dsyevd", "eigh_failed"]
 
 #: the raw f2py routine (``w, v, info = dsyevd(M)``); check ``info`` with :func:`eigh_failed`
 dsyevd = _lp.dsyevd
@@ -85,6 +85,12 @@ def lu_inverse(f: np.ndarray, piv: np.ndarray) -> np.ndarray:
     return inv
 
 
+def inverse_or_none(f: np.ndarray, piv: np.ndarray) -> np.ndarray | None:
+    """The inverse from the factors of :func:`lu`, or None when ``dgetri`` reports a zero pivot."""
+    inv, info = _lp.dgetri(f, piv)
+    return None if info != 0 else inv
+
+
 def rcond(f: np.ndarray, norm1: float) -> float:
     """Reciprocal 1-norm condition estimate from the factors of :func:`lu` and ``||M||_1``."""
     r, info = _lp.dgecon(f, norm1)
@@ -103,3 +109,16 @@ def balance(M: np.ndarray) -> np.ndarray | None:
     if info != 0:  # pragma: no cover - LAPACK failure
         return None
     return d
+
+
+def balance_matrix(M: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(D^-1 M D, d)`` from LAPACK ``dgebal`` (no permutation; ``d`` powers of two, so the scaling is exact), or None."""
+    ba, _, _, d, info = _lp.dgebal(M, permute=0, scale=1)
+    if info != 0:  # pragma: no cover - LAPACK failure
+        return None
+    return ba, d
+
+
+def norm1(M: np.ndarray) -> float:
+    """``||M||_1``, the largest absolute column sum (LAPACK ``dlange``: 0.4 us against 1.8 us for numpy's reductions)."""
+    return float(_lp.dlange("1", M))

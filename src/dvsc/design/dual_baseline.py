@@ -36,7 +36,7 @@ from .._validate import SystemData, as_positive, as_system
 from ..errors import InfeasibleError, InputError
 from ..lti.freqresp import freqresp
 from .baseline import BaselineController, pid, tune_pid
-from .blocks import FixedBlock, discrete_block, notch
+from .blocks import SAMPLE_TIME_RTOL, FixedBlock, discrete_block, notch
 
 __all__ = ["DualBaseline", "decoupled_baseline", "tune_vcm", "tune_pzt", "auto_notches", "tune_dual_baseline",
            "aliased_hz", "CONVENTIONS", "NOTCH_MARGIN_DB"]
@@ -396,7 +396,7 @@ def decoupled_baseline(vcm: BaselineController, pzt: BaselineController, pzt_mod
     for c, k in ((vcm, "vcm"), (pzt, "pzt")):
         if not isinstance(c, BaselineController):
             raise InputError(f"{k} must be a BaselineController; got {type(c).__name__}")
-    if abs(vcm.ts - pzt.ts) > 1e-9 * vcm.ts:
+    if abs(vcm.ts - pzt.ts) > SAMPLE_TIME_RTOL * vcm.ts:
         raise InputError(f"the laws run at different sample times ({vcm.ts:g} s, {pzt.ts:g} s)")
     s = _siso(pzt_model, vcm.ts, "pzt_model")
     pm = (s.A, s.B, s.C, s.D)

@@ -126,6 +126,10 @@ _TIE_ULPS = 1.0
 #: ``sym(a b') = u1 u1' - u2 u2'`` with ``[u1 u2] = [a b] _HALVES`` and signs ``_SIGNS``
 _HALVES = np.array([[0.5, 0.5], [0.5, -0.5]])
 _SIGNS = np.array([1.0, -1.0])
+#: up to this many (P, N) eigenvalue pairs the Newton derivative of a rank-2 ``W`` is summed in Python floats
+#: (:func:`_rank2_derivative`); beyond, numpy's per-call cost is amortised (12 states, 36 pairs: 6.6 us in
+#: Python against 8.7 us in numpy, measured)
+_PAIRS_PY = 64
 _IDENTITIES: dict[int, np.ndarray] = {}
 _ONES: dict[int, np.ndarray] = {}
 _dsyevd = _lapack.dsyevd
@@ -140,16 +144,6 @@ def _identity(n: int) -> np.ndarray:
     return eye
 
 
-def _norm1(M: np.ndarray) -> float:
-    """``||M||_1`` (largest absolute column sum) as a product with a shared ones vector (a reduction costs 1 us)."""
-    n = M.shape[0]
-    ones = _ONES.get(n)
-    if ones is None:
-        ones = _ONES[n] = np.ones(n)
-        ones.setflags(write=False)
-    return max(ones.dot(abs(M)).tolist())
-
-
 def scaling(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact power-of-two state scaling ``x = T x_s`` balancing ``[[A, b], [0, 0]]`` (LAPACK gebal).
 
@@ -158,19 +152,31 @@ def scaling(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     give the same answer; this one makes the matrices the solvers see
     comparable in size. (The same numbers as
     :func:`dvsc.lti.scaling.state_scaling_unchecked` ``(A, b[:, None])``, in
-    5 us against its 22 us, measured: it serves complex data and output
+    5 us against its 22 us, measured: that one serves complex data and output
     matrices too.)
+    """
+    return _balanced(A, b)[0]
+
+
+def _balanced(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(T, A_s, b_s)``: :func:`scaling` and the scaled ``T^-1 A T``, ``T^-1 b`` (exact: powers of two).
+
+    ``A_s`` is the block gebal returns balanced (the same numbers as
+    ``A * outer(1/T, T)``: every factor is a power of two), a Fortran-ordered view.
     """
     n = A.shape[0]
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = A
     M[:n, n] = b
-    d = _lapack.balance(M)
-    dl = [] if d is None else d[:n].tolist()  # (Python floats: cheaper than array reductions at this size)
+    out = _lapack.balance_matrix(M)
+    dl = [] if out is None else out[1][:n].tolist()  # (Python floats: cheaper than array reductions at this size)
     if not dl or not 0 < min(dl) <= max(dl) < math.inf:  # pragma: no cover - LAPACK failure
-        return np.ones(n)
+        return np.ones(n), A.copy(), b.copy()
+    Mb, d = out
     # gebal's factors are powers of two already; centre them by a power of two
-    return d[:n] * 2.0 ** -round(sum(map(math.log2, dl)) / n)
+    c = 2.0 ** -round(sum(map(math.log2, dl)) / n)
+    # Mb[:n, n] = b_i d_n / d_i and b_s = b_i / (c d_i)
+    return d[:n] * c, Mb[:n, :n], Mb[:n, n] * (1.0 / (c * float(d[n])))
 
 
 def sym_rank2_eigenvalues(a: np.ndarray, b: np.ndarray, gram: tuple[float, float, float] | None = None) -> tuple[float, float]:
@@ -201,26 +207,26 @@ class Plant:
     def __init__(self, A: np.ndarray, b: np.ndarray, metric: str) -> None:
         self.n = n = A.shape[0]
         self.metric = metric
-        self.T = T = scaling(A, b)
-        Ti = 1.0 / T  # powers of two: every product below is exact
+        self.T, self.A_s, self.b_s = _balanced(A, b)
+        T = self.T
         self.TT = T[:, None] * T
-        self.A_s = A_s = A * (Ti[:, None] * T)
-        self.b_s = b * Ti
-        self.norm1 = _norm1(A_s)
+        self.norm1 = _lapack.norm1(self.A_s)
         if metric == "reachability":
             L = self.L_s = self._krylov()
             f, piv, info = _lapack.lu(L)
-            rc = 0.0 if info else _lapack.rcond(f, _norm1(L))
-            self.cond = 1.0 / rc if rc > 0 else math.inf
+            # the exact 1-norm condition from the inverse the metric needs anyway (two dlange calls cost
+            # less than dgecon's estimate, which can only be smaller)
+            L_inv = None if info else _lapack.inverse_or_none(f, piv)
+            self.cond = math.inf if L_inv is None else _lapack.norm1(L) * _lapack.norm1(L_inv)
             if not self.cond < METRIC_COND_MAX:
                 raise DesignError(
                     f"(A, B) is not (numerically) controllable: the reachability matrix has condition number "
                     f"{self.cond:.2e} in scaled coordinates, so the reachability metric is undefined; use "
                     f"metric='given' (Frobenius in the given coordinates) or remove the uncontrollable modes"
                 )
-            self.L_inv = _lapack.lu_inverse(f, piv)
+            self.L_inv = L_inv
         else:
-            self.L_s = np.diag(Ti)
+            self.L_s = np.diag(1.0 / T)
             self.L_inv = np.diag(T)
             self.cond = float(T.max() / T.min())
         self._alphas: dict[tuple[float, float], Constraint] = {}
@@ -257,14 +263,18 @@ class Plant:
 def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
     """``(z I - A_s)^-1 b_s``, refusing a (numerically) singular ``z I - A_s``.
 
-    The condition estimate uses ``||A_s||_1 + |z| >= ||z I - A_s||_1``: it can
-    only make the test stricter, and only where ``A_s`` is close to ``z I``.
+    The reciprocal condition number ``1 / (||z I - A_s||_1 ||(z I - A_s)^-1||_1)``
+    is computed from the inverse (exact, and cheaper here than LAPACK's
+    estimate, which can only be larger) with ``||A_s||_1 + |z| >=
+    ||z I - A_s||_1``: that can only make the test stricter, and only where
+    ``A_s`` is close to ``z I``.
     """
     M = _identity(plant.n) * z
     M -= plant.A_s
     f, piv, x, info = _lapack.lu_factor_solve(M, plant.b_s)
-    rc = 0.0 if info else _lapack.rcond(f, plant.norm1 + abs(z))
-    if rc <= rcond_min:
+    inv = None if info else _lapack.inverse_or_none(f, piv)
+    rc = 0.0 if inv is None else 1.0 / ((plant.norm1 + abs(z)) * _lapack.norm1(inv))
+    if not rc > rcond_min:
         gap = float(np.min(np.abs(_lapack.eigvals(plant.A_s) - z)))
         raise InputError(
             f"{name} = {z:.12g} is an eigenvalue of A (|z - lambda(A)| / ||A|| = "
@@ -279,18 +289,19 @@ class Constraint:
     """``R + Phi(1/alpha)' Q Phi(alpha) = 0`` for one plant and ``alpha``: ``<W, X> = -R`` in ``z``.
 
     ``vs, ws`` are ``Phi(alpha), Phi(1/alpha)`` in scaled coordinates and
-    ``VW_s`` those two columns, ``VW_z`` the same in metric coordinates,
+    ``VW_s`` those two columns (``VWt`` the rows), ``VW_z`` the same in metric coordinates,
     ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, ``U`` the factor of
     ``W / ||W||_F = U diag(1, -1) U'`` and ``W_hat`` that matrix.
     """
 
-    __slots__ = ("plant", "alpha", "vs", "ws", "VW_s", "VW_z", "AB", "U", "W_hat", "w_norm", "_gram")
+    __slots__ = ("plant", "alpha", "vs", "ws", "VWt", "VW_s", "VW_z", "AB", "U", "W_hat", "w_norm", "_gram")
 
     def __init__(self, plant: Plant, alpha: float, rcond_min: float = SINGULAR_RCOND) -> None:
         self.plant, self.alpha = plant, alpha
-        VWt = np.empty((2, plant.n))
-        VWt[0] = self.vs = _phi(plant, alpha, "alpha", rcond_min)
-        VWt[1] = self.ws = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
+        VWt = self.VWt = np.empty((2, plant.n))
+        VWt[0] = _phi(plant, alpha, "alpha", rcond_min)
+        VWt[1] = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
+        self.vs, self.ws = VWt
         self.VW_s = VWt.T
         VW_z = self.VW_z = plant.L_inv.dot(self.VW_s)
         (aa, ab), (_, bb) = VW_z.T.dot(VW_z).tolist()
@@ -362,6 +373,42 @@ def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.nda
     return -(s_pp + 2.0 * float(Dm.ravel().dot(Wpn.ravel())))
 
 
+def _rank2_derivative(dl: list[float], Pl: list[list[float]], k: int, g: tuple[float, float, float],
+                      s0: float, s1: float) -> float:
+    """:func:`_derivative` for a rank-2 ``W`` in Python floats (``Pl = P.tolist()``, ``g`` the sums of :func:`dual_newton`).
+
+    ``g = (sum a_i^2, sum a_i b_i, sum b_i^2)`` over ``i in P`` (rows ``[a_i, b_i]`` of
+    ``P``), so ``||Wt_PP||_F^2 = g0^2 + 2 s0 s1 g1^2 + g3^2``; the ``(P, N)`` block is
+    summed pair by pair. For the sizes this engine sees this is 2-3 times
+    faster than the numpy form (8 states: 2.3-4 us against 7.7-8.4 us, measured),
+    which :func:`dual_newton` uses above :data:`_PAIRS_PY` pairs.
+    """
+    n = len(dl)
+    if k == n:
+        return 0.0
+    g0, g1, g3 = g
+    s_pp = g0 * g0 + 2.0 * (s0 * s1) * (g1 * g1) + g3 * g3
+    if k == 0:
+        return -s_pp
+    negative = list(zip(dl[:k], Pl[:k]))
+    cross = 0.0
+    noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
+    if dl[k] - dl[k - 1] <= noise:  # ties: the one-sided divided difference 1/2 there (as _derivative)
+        for di, (a, b) in zip(dl[k:], Pl[k:]):
+            for dj, (aj, bj) in negative:
+                t = s0 * (a * aj) + s1 * (b * bj)
+                den = di - dj
+                cross += (0.5 if den <= noise else di / den) * (t * t)
+    else:
+        for di, (a, b) in zip(dl[k:], Pl[k:]):
+            acc = 0.0
+            for dj, (aj, bj) in negative:
+                t = s0 * (a * aj) + s1 * (b * bj)
+                acc += t * t / (di - dj)
+            cross += di * acc
+    return -(s_pp + 2.0 * cross)
+
+
 def _linear_finish(
     d: np.ndarray, V: np.ndarray, P: np.ndarray, s: np.ndarray, step: float, tol: float
 ) -> tuple[np.ndarray, np.ndarray] | None:
@@ -430,6 +477,8 @@ def dual_newton(
     abs_ch = abs(ch)
     if W is None:
         W = (U * s).dot(U.T)
+    rank2 = U.shape[1] == 2
+    s0, s1 = s.tolist() if rank2 else (0.0, 0.0)
     lo, hi, step = -math.inf, math.inf, 0.0
     best: tuple | None = None
     it = 0
@@ -442,8 +491,19 @@ def dual_newton(
         dl = d.tolist()
         k = bisect_right(dl, 0.0)  # d ascending: d[:k] <= 0 < d[k:]
         P = V.T.dot(U)
-        Pp = P[k:]
-        r = float(d[k:].dot((Pp * Pp).dot(s))) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
+        if rank2:  # <W, X(lam)> = sum_P d_i Wt_ii and the sums of P_P'P_P, in Python floats
+            Pl = P.tolist()
+            rw = g0 = g1 = g3 = 0.0
+            for di, (a, b) in zip(dl[k:], Pl[k:]):
+                aa, bb = a * a, b * b
+                rw += di * (s0 * aa + s1 * bb)
+                g0 += aa
+                g1 += a * b
+                g3 += bb
+            r = rw - ch
+        else:
+            Pp = P[k:]
+            r = float(d[k:].dot((Pp * Pp).dot(s))) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
         if best is None or abs(r) < abs(best[0]):
             best = (r, lam, d, V, k)
         # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
@@ -458,7 +518,10 @@ def dual_newton(
             hi = lam
         if hi - lo < math.inf and hi - lo <= _BRACKET_ULPS * EPS * max(abs(lo), abs(hi)):
             break
-        dr = _derivative(d, dl, k, P, s)
+        if rank2 and k * (n - k) <= _PAIRS_PY:
+            dr = _rank2_derivative(dl, Pl, k, (g0, g1, g3), s0, s1)
+        else:
+            dr = _derivative(d, dl, k, P, s)
         new, step = _next_multiplier(lam, r, dr, lo, hi, step)
         step_ = new - lam
         # a Newton step (not bisection) short enough for first order (dl^2 <= m tol needs at least
@@ -580,6 +643,13 @@ def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np
         if abs(delta) <= tol:
             break
     return _gram(face_factor(Zb, E) if factor is None else factor)
+
+
+def constraint_residual(con: Constraint, Q_s: np.ndarray, R: float) -> float:
+    """``|R + ws' Q_s vs| / (R + |ws|' |Q_s| |vs|)``: the constraint's relative residual in scaled coordinates."""
+    vs, ws = con.VWt
+    av, aw = abs(con.VWt)
+    return abs(R + float(ws.dot(Q_s.dot(vs)))) / (R + float(aw.dot(abs(Q_s).dot(av))))
 
 
 def solve_least_squares(con: Constraint, Xd: np.ndarray, R: float) -> tuple[np.ndarray, float, float]:

@@ -95,6 +95,8 @@ MULTI_SWITCHINGS: tuple[str, ...] = ("sat", "sgn", "unit")
 #: ``G B`` with a reciprocal condition number (2-norm) below this is singular for the law: its inverse
 #: would lose more than ~11 of the 16 digits (single input: :data:`dvsc.design.control_law.GB_ZERO_ULPS`)
 GB_RCOND_MIN = 1e-11
+#: the channels' solved sample times must agree to this many ulps (each is solved from the same three numbers)
+_DT_ULPS = 4.0
 
 
 def surface_matrix(G: Any, n: int, m: int, name: str = "G") -> np.ndarray:
@@ -262,7 +264,7 @@ def solve_multi_constraints(**three: Any) -> MultiDvscParameters:
         except DvscError as exc:
             raise type(exc)(f"channel {i}: {exc}") from exc
     dts = [c.dt for c in chans]
-    if max(dts) - min(dts) > 4 * EPS * max(dts):
+    if max(dts) - min(dts) > _DT_ULPS * EPS * max(dts):
         raise InputError(f"the channels solve to different sample times dt = {dts}; the law has one sample time")
     col = lambda k: np.array([getattr(c, k) for c in chans])  # noqa: E731
     return MultiDvscParameters(tuple(chans), col("alpha"), col("phi"), col("K"), col("gamma"), col("epsilon"),

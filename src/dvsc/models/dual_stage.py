@@ -47,6 +47,8 @@ __all__ = ["Actuator", "DualStagePlant", "dual_stage_plant", "actuator_matrices"
 OUTPUTS = ("position", "pzt")
 #: Columns of :attr:`DualStagePlant.B`.
 INPUTS = ("u_vcm", "u_pzt")
+#: two sample times this close (relative) are one rate (25e-6 and 1 / 40e3)
+_TS_RTOL = 1e-9
 
 
 def _mode(m: Any, owner: str, i: int) -> tuple[float, float, float]:
@@ -284,7 +286,7 @@ class DualStagePlant(Result):
                 Ab, Bb, Cb, Db = (np.atleast_2d(np.asarray(getattr(b, k), float)) for k in "ABCD")
                 if Bb.shape[1] != 1 or Cb.shape[0] != 1:
                     raise InputError(f"input block {i} of channel {ch} must be SISO")
-                if abs(getattr(b, "ts", self.ts) - self.ts) > 1e-9 * self.ts:
+                if abs(getattr(b, "ts", self.ts) - self.ts) > _TS_RTOL * self.ts:
                     raise InputError(f"input block {i} of channel {ch} runs at another sample time")
                 nb = Ab.shape[0]
                 # u_ch -> block -> old input ch: x_b+ = Ab x_b + Bb u_ch; old u_ch = Cb x_b + Db u_ch
@@ -298,6 +300,23 @@ class DualStagePlant(Result):
                 A, B, C, n = An, Bn, np.hstack([C, np.zeros((2, nb))]), n + nb
         names = self.state_names + tuple(f"block[{i}]" for i in range(n - self.A.shape[0]))
         return replace(self, A=A, B=B, C=C, state_names=names, input_blocks=(tuple(vcm), tuple(pzt)))
+
+    def reduced(self, vcm_modes: int = 1, pzt_modes: int = 1) -> "DualStagePlant":
+        """A reduced design model: the first modes of each actuator (a static gain kept where there is no rigid
+        body), sampled like this plant, with the same input blocks."""
+        def cut(act: Actuator, k: int) -> Actuator:
+            if not 1 <= int(k) <= len(act.modes):
+                raise InputError(f"{act.name}: keep between 1 and {len(act.modes)} modes; got {k!r}")
+            kept = act.modes[:int(k)]
+            if act.rigid:
+                return replace(act, modes=kept)
+            dc = sum(g / (2 * math.pi * f) ** 2 for g, f, _ in kept)
+            full = sum(g / (2 * math.pi * f) ** 2 for g, f, _ in act.modes)
+            return replace(act, modes=tuple((g * full / dc, f, z) for g, f, z in kept))
+
+        out = dual_stage_plant(cut(self.vcm, vcm_modes), cut(self.pzt, pzt_modes), ts=self.ts, stroke=self.stroke,
+                               track_pitch=self.track_pitch, output_unit=self.output_unit)
+        return out.with_input_blocks(*self.input_blocks) if any(self.input_blocks) else out
 
     def design_model(self, min_damping: float) -> "DualStagePlant":
         """The plant with every flexible mode's damping at least ``min_damping`` (same states): a model-based

@@ -255,7 +255,7 @@ def _sigma_S(loop: Any) -> np.ndarray:
 def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alphas: Any = (-0.5, -0.6),
                      rho: float = 1e6, pzt_weight: float = 1.0, layer_sigmas: float = DEFAULT_LAYER_SIGMAS,
                      phi: Any = None, switching: str = "sat", directions: Any = "auto",
-                     name: str = "dual-stage DVSC") -> DualDvscDesign:
+                     evaluate_on: Any = None, name: str = "dual-stage DVSC") -> DualDvscDesign:
     """The multi-input qLTR DVSC design (module docstring, step 3) with its nominal analysis.
 
     Parameters
@@ -276,6 +276,9 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     phi : float or (2,) array_like, optional
     switching : {"sat", "sgn", "unit"}
     directions : "auto", "optimal" or (2, 2) array_like
+    evaluate_on : DualStagePlant, optional
+        The plant the boundary layers and the analysis are computed on (default ``plant``): the full plant
+        when ``plant`` is a reduced design model (:meth:`~dvsc.models.dual_stage.DualStagePlant.reduced`).
     name : str
 
     Returns
@@ -305,7 +308,8 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     trial = solve_multi_constraints(alpha=al, dt=plant.ts, phi=1.0)
     k1 = multi_implemented_controller((A, B, Ch), hd.G, K=trial.K, phi=trial.phi, H=target.H, ts=plant.ts,
                                       switching=switching, names=("vcm", "pzt"), name=name)
-    loop = dual_loop(plant, k1, disturbances=setup.disturbances)
+    ev = plant if evaluate_on is None else evaluate_on
+    loop = dual_loop(ev, k1, disturbances=setup.disturbances)
     sig = _sigma_S(loop) if loop.stable else np.full(2, math.nan)
     if phi is None:
         if not loop.stable:
@@ -317,7 +321,7 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     params = solve_multi_constraints(alpha=al, dt=plant.ts, phi=np.broadcast_to(np.asarray(ph, float), (2,)).copy())
     k = multi_implemented_controller((A, B, Ch), hd.G, K=params.K, phi=params.phi, H=target.H, ts=plant.ts,
                                      switching=switching, names=("vcm", "pzt"), name=name)
-    an = mimo_analysis(dual_loop(plant, k, disturbances=setup.disturbances), name=name, track_pitch=setup.track_pitch)
+    an = mimo_analysis(dual_loop(ev, k, disturbances=setup.disturbances), name=name, track_pitch=setup.track_pitch)
     tc = None if target.crossover is None else target.crossover / (2 * math.pi)
     return DualDvscDesign(al, float(rho), float(pzt_weight), tc, ls, sig, params, an, hd, k, target, plant)
 

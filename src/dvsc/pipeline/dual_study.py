@@ -28,12 +28,13 @@ import numpy as np
 
 from .._format import db, deg, percent, quantity
 from .._result import Result
+from ..errors import DesignError
 from ..models.disturbances import force_noise, nrro_psd, rro, sensor_noise
 from ..models.dual_stage import example_dual_stage
 from .dual import dual_family, evaluate_dual_family
 from .dual_search import search_dual_baseline, search_dual_dvsc
 from .dual_sim import simulate_dual
-from .family import FamilyMember
+from .family import FamilyMember, MarginFloors
 from .plant import SampledPlant
 from .servo_parts import ServoSetup
 
@@ -81,6 +82,8 @@ class DualStudy(Result):
     simulations : dict
         Controller -> stroke-limited :class:`~dvsc.pipeline.dual_sim.DualSimulation` on the nominal plant.
     members : tuple of str
+    notes : tuple of str
+        What the searches could not meet and how the choice was relaxed.
     designs : dict
         The chosen objects (not in ``to_dict``).
 
@@ -98,6 +101,7 @@ class DualStudy(Result):
     baseline_choice: dict
     simulations: dict
     members: tuple
+    notes: tuple = ()
     designs: dict = field(default_factory=dict, repr=False, metadata={"json": False})
 
     def table(self) -> str:
@@ -189,9 +193,20 @@ def dual_stage_study(*, quick: bool = False, single_stage: bool = True, sim_step
     members = dual_family(plant, pzt_gains=(1.0,) if quick else (0.95, 1.0, 1.05))
     say("dual-stage DVSC search")
     grid = dict(crossovers_hz=(1500.0,), rhos=(1e6,), pzt_weights=(1.0,), alphas=((-0.5, -0.6),)) if quick else \
-        dict(crossovers_hz=(1200.0, 1500.0, 1800.0, 2000.0, 2500.0), rhos=(1e4, 1e6), pzt_weights=(1.0, 100.0),
+        dict(crossovers_hz=(1200.0, 1500.0, 2000.0, 2500.0), rhos=(1e4, 1e6), pzt_weights=(1.0,),
              alphas=((-0.5, -0.6), (-0.8, -0.7)))
-    ds = search_dual_dvsc(plant, setup, members=members, notch_depth_db=20.0, **grid)
+    notes = []
+    try:
+        ds = search_dual_dvsc(plant, setup, members=members, notch_depth_db=20.0, **grid)
+    except DesignError as exc:  # no grid point meets the floors on every member: say so, relax in two steps
+        notes.append(f"DVSC: {exc}")
+        try:
+            ds = search_dual_dvsc(plant, setup, members=members, notch_depth_db=20.0, floors=MarginFloors(),
+                                  stroke_fraction=None, **grid)
+            notes.append("DVSC: chosen among the grid points stable on every member (floors on the nominal plant only)")
+        except DesignError as exc2:
+            notes.append(f"DVSC: {exc2}; chosen on the nominal plant alone")
+            ds = search_dual_dvsc(plant, setup, notch_depth_db=20.0, **grid)
     say("dual-stage baseline search")
     bs = search_dual_baseline(plant, setup, members=members,
                               **({"vcm_crossovers_hz": (800.0,), "pzt_crossovers_hz": (2500.0,)} if quick else {}))
@@ -211,5 +226,5 @@ def dual_stage_study(*, quick: bool = False, single_stage: bool = True, sim_step
                "points": len(ds.points), "feasible": ds.n_feasible, "family_reason": ds.family_reason}
     bchoice = {**bs.best.parameters, "points": len(bs.points), "feasible": bs.n_feasible,
                "family_reason": bs.family_reason}
-    return DualStudy(fam, ss, dchoice, bchoice, sims, tuple(n for n, _ in members),
+    return DualStudy(fam, ss, dchoice, bchoice, sims, tuple(n for n, _ in members), tuple(notes),
                      {"dvsc": d, "baseline": bs.best, "single_stage": rd, "plant": plant, "setup": setup})

@@ -362,6 +362,12 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         search.screened_best([k for k in grid if k[1] == a])
     for r in rs:
         search.screened_best([k for k in grid if k[2] == r])
+    per_form = []
+    if len(forms) > 1:  # the best of each observer form: what the prediction observer's information delay costs
+        for f in forms:
+            k = search.best([q for q in search.points if tg[q[0]].form == f])
+            if k is not None:
+                per_form.append((f, search.points[k], search.exact(k)))
     stable = min((k for k, q in search.points.items() if math.isfinite(q.criterion)),
                  key=lambda k: search.points[k].criterion, default=None)
     if stable is not None:
@@ -383,7 +389,7 @@ def pes_search(plant: SampledPlant, disturbances: Any, *, members: Sequence[Fami
         lq = tuple(lqg_search(ev, ev.disturbances, lqg_rhos, form=f, q_scales=qs) for f in ("prediction", "current"))
     base = None if baseline is None else ev.score(baseline, getattr(baseline, "name", "baseline"), exact=True)
     return PesSearchResult.build(search, grid, al, rs, tg, best, seed_key, seed_score, phi, lq, base, ev, bal,
-                                 time.process_time() - t0, stable)
+                                 time.process_time() - t0, stable, tuple(per_form))
 
 
 def _phi_of(controller: Any, ev: LoopEvaluator, alpha: float) -> Any:

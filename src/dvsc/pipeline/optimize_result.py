@@ -5,8 +5,9 @@
 floors verdict where it was screened, the PES-optimal design with its exact
 score and boundary layer, the plain qLTR seed's score, the LQG designs and
 the baseline: :meth:`PesSearchResult.table` is the comparison a drive
-engineer reads, :meth:`~PesSearchResult.versus_alpha` /
-:meth:`~PesSearchResult.versus_rho` the trade-off curves (``.plot()``,
+engineer reads, :meth:`~PesSearchResult.tradeoff_table` the trade-off as a
+table, :meth:`~PesSearchResult.versus_alpha` / :meth:`~PesSearchResult.versus_rho`
+its curves (``.plot()``,
 :func:`dvsc.report.draw_rules.plot_rules_pes_search`).
 """
 
@@ -63,6 +64,19 @@ class SearchPoint(Result):
 
 def floors_text(floors: Any) -> str:
     """``"GM >= 6.0 dB, PM >= 30.0 deg, peak |S| <= 6.0 dB"`` (the floors that are set).
+
+    Parameters
+    ----------
+    floors : MarginFloors
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    AttributeError
+        ``floors`` without the three floor attributes.
 
     Examples
     --------
@@ -127,6 +141,8 @@ class PesSearchResult(Result):
     best_stable : SearchPoint or None
         The least criterion of a design stable on every covered plant, floors or not
         (screened: ``reason`` says which floor it misses).
+    form_best : tuple of (str, SearchPoint, ControllerScore)
+        With several observer forms searched: the best design of each form.
     best_design : dict
         The choice (not in ``to_dict``): ``G``, ``F`` in the plant's coordinates; ``controller``
         (the implemented DVSC controller, its model in balanced coordinates: the same loop);
@@ -170,6 +186,7 @@ class PesSearchResult(Result):
     message: str
     best_design: dict = field(default_factory=dict, repr=False, metadata={"json": False})
     best_stable: SearchPoint | None = None
+    form_best: tuple = ()
 
     def _masked(self) -> np.ndarray:
         return np.where(self.feasible == 1, self.criterion, np.inf)
@@ -181,6 +198,16 @@ class PesSearchResult(Result):
     def versus_rho(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(rhos, best feasible criterion per rho, best criterion per rho regardless of floors)``."""
         return self.rhos, np.min(self._masked(), axis=(0, 1)), np.min(self.criterion, axis=(0, 1))
+
+    def tradeoff_table(self) -> tuple[list[str], list[list[str]]]:
+        """The trade-off as rows: per alpha, then per rho, the best criterion meeting the floors and regardless."""
+        header = ["axis", "value", "best meeting the floors", "best, floors ignored"]
+        rows = []
+        for axis, (xs, feas, free) in (("alpha", self.versus_alpha()), ("rho_rel", self.versus_rho())):
+            for x, f, g in zip(xs, feas, free):
+                rows.append([axis, num(float(x)), _pct(float(f), self.track_pitch) if math.isfinite(f) else "none",
+                             _pct(float(g), self.track_pitch)])
+        return header, rows
 
     def table(self) -> tuple[list[str], list[list[str]]]:
         """The comparison: each controller's 3-sigma PES (nominal, mean, worst), worst margins, floors."""
@@ -209,6 +236,8 @@ class PesSearchResult(Result):
                          f"{self.targets[b.target]})", _pct(b.nominal_pes, self.track_pitch),
                          _pct(b.mean_pes, self.track_pitch), _pct(b.worst_pes, self.track_pitch), "-", "-", "-", "-",
                          f"FAILED ({b.reason})"])
+        for form, pt, sc in self.form_best:
+            add(f"DVSC best, {form} observer (alpha {num(pt.alpha)}, rho_rel {num(pt.rho_relative)})", sc)
         if self.seed is not None:
             add(f"DVSC plain qLTR (alpha {num(self.seed.alpha)}, rho_rel {num(self.seed.rho_relative)})",
                 self.seed_score)
@@ -225,7 +254,7 @@ class PesSearchResult(Result):
     @classmethod
     def build(cls, search: Any, grid: list, alphas: list, rhos: list, targets: list, best: Any, seed_key: Any,
               seed_score: Any, phi: Any, lqg: tuple, baseline: Any, ev: Any, bal: Any, cpu: float,
-              stable: Any = None) -> "PesSearchResult":
+              stable: Any = None, per_form: tuple = ()) -> "PesSearchResult":
         """Assemble from the search state (:func:`dvsc.pipeline.optimize.pes_search`)."""
         nt, na, nr = len(targets), len(alphas), len(rhos)
         crit = np.full((nt, na, nr), np.inf)
@@ -272,4 +301,4 @@ class PesSearchResult(Result):
         return cls(np.asarray(alphas), np.asarray(rhos), tuple(t.label for t in targets), crit, feas, pts, bp, bs,
                    phi, None if seed_key is None else search.points[seed_key], seed_score, tuple(lqg), baseline,
                    ev.over, ev.floors, pitch, bal.scales.rho_unit, len(pts), len(search.designs.done), screened,
-                   len(search.scores), float(cpu), msg, design, sp)
+                   len(search.scores), float(cpu), msg, design, sp, per_form)

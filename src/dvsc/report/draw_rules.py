@@ -53,6 +53,11 @@ def plot_rules_pes_search(r: Any, ax: Any = None) -> Any:
     -------
     matplotlib.figure.Figure
 
+    Raises
+    ------
+    TypeError
+        Fewer than two axes given.
+
     Examples
     --------
     >>> from dvsc.pipeline.family import MarginFloors
@@ -107,6 +112,11 @@ def plot_rules_layer(choice: Any, ax: Any = None) -> Any:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    AttributeError
+        ``choice`` is not a PhiChoice (no ``stats``).
 
     Examples
     --------
