@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 import warnings
@@ -121,12 +122,15 @@ def _kkt(X, Xh, Wh, lam, ch):
                abs(np.sum(Wh * X) - ch))
 
 
-def _timed(f, reps):
+def _timed(f, reps, cpu=None):
+    """Wall time of each of ``reps`` calls; the CPU time of each (``time.process_time``) appended to ``cpu``."""
     out = []
     for _ in range(reps):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         f()
         out.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append(time.process_time() - c0)
     return out
 
 
@@ -137,13 +141,14 @@ def _instance_row(name, A, B, Qd, alpha, reps, opts):
     Xh, Wh, ch = wp.Xd / s, wp.W / wn, wp.c / (wn * s)
     for _ in range(3):  # warm up
         nearest_weight(A, B, Qd, alpha)
-    td = _timed(lambda: nearest_weight(A, B, Qd, alpha), reps)
+    tdc, tcc = [], []
+    td = _timed(lambda: nearest_weight(A, B, Qd, alpha), reps, tdc)
     tc, status, X = [], "", None
     for _ in range(reps):
         prob, X = _cvxpy_problem(Xh, Wh, ch)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            tc += _timed(lambda: prob.solve(**opts), 1)
+            tc += _timed(lambda: prob.solve(**opts), 1, tcc)
         status = prob.status
     ws = nearest_weight(A, B, Qd, alpha)
     Xq = (wp.L_s.T @ (ws.Q * wp.T[:, None] * wp.T[None, :]) @ wp.L_s) / s  # our returned Q, same coordinates
@@ -151,6 +156,7 @@ def _instance_row(name, A, B, Qd, alpha, reps, opts):
     Xc = X.value
     return {
         "instance": name, "dvsc_s": statistics.median(td), "cvxpy_s": statistics.median(tc), "td": td, "tc": tc,
+        "dvsc_best_s": min(td), "cvxpy_best_s": min(tc), "dvsc_cpu_s": min(tdc), "cvxpy_cpu_s": min(tcc),
         "rel_diff": float(np.max(np.abs(core.X - Xc)) / np.max(np.abs(Xc))),
         "kkt": _kkt(core.X, Xh, Wh, core.multiplier, ch), "kkt_q": _kkt(Xq, Xh, Wh, ws.multiplier * wn / s, ch),
         "status": status, "iterations": ws.iterations,
@@ -197,11 +203,20 @@ def main() -> None:
     dvsc_s = statistics.median([t for r in rows for t in r["td"]])
     cvxpy_s = statistics.median([t for r in rows for t in r["tc"]])
     ratio = cvxpy_s / dvsc_s
+    # best of N per instance (what each solver costs without the machine's other load), wall and CPU time,
+    # then the median over the instances, for each solver alike
+    best = {k: statistics.median([r[k] for r in rows]) for k in ("dvsc_best_s", "cvxpy_best_s", "dvsc_cpu_s", "cvxpy_cpu_s")}
+    ratio_best = best["cvxpy_best_s"] / best["dvsc_best_s"]
+    ratio_cpu = best["cvxpy_cpu_s"] / best["dvsc_cpu_s"]
     nondeg = [r["rel_diff"] for r in rows if r["instance"].startswith("nondegenerate")]
     degen = [r["rel_diff"] for r in rows if not r["instance"].startswith("nondegenerate")]
     within = sum(d <= 1e-8 for d in nondeg)
     print(f"median dvsc (default call, numpy engine) {dvsc_s * 1e6:.1f} us; median cvxpy {cvxpy_s * 1e3:.3f} ms")
     print(f"ratio (cvxpy / dvsc) {ratio:.1f}x")
+    print(f"best of {args.reps} per instance, median over instances: dvsc {best['dvsc_best_s'] * 1e6:.1f} us, cvxpy "
+          f"{best['cvxpy_best_s'] * 1e3:.3f} ms, ratio {ratio_best:.1f}x; CPU time (process_time): dvsc "
+          f"{best['dvsc_cpu_s'] * 1e6:.1f} us, cvxpy {best['cvxpy_cpu_s'] * 1e3:.3f} ms, ratio {ratio_cpu:.1f}x; "
+          f"load average {os.getloadavg()[0]:.2f}")
     print(f"max relative difference, non-degenerate instances: {max(nondeg):.2e} ({within}/{len(nondeg)} within "
           f"1e-8; cvxpy's accuracy, not ours, limits this: see the KKT residuals)")
     print(f"max relative difference, degenerate instances (Chapter 5, rank-deficient Qd): {max(degen):.2e}")
@@ -213,7 +228,8 @@ def main() -> None:
     print(f"Chapter 5 rho family ({fam['family_rhos']} rhos): qltr_hyperplanes {fam['family_s'] * 1e3:.1f} ms, "
           f"separate lqr_hyperplane calls {fam['separate_s'] * 1e3:.1f} ms ({fam['family_speedup']:.1f}x; "
           f"F agrees to {fam['family_max_rel_diff_F']:.1e})")
-    print(json.dumps({"dvsc_s": dvsc_s, "cvxpy_s": cvxpy_s, "ratio": ratio, "max_rel_diff": max(nondeg),
+    print(json.dumps({"dvsc_s": dvsc_s, "cvxpy_s": cvxpy_s, "ratio": ratio, "ratio_best": ratio_best,
+                      "ratio_cpu": ratio_cpu, **best, "load_average": os.getloadavg()[0], "max_rel_diff": max(nondeg),
                       "max_rel_diff_degenerate": max(degen), "engine": "numpy", "instances": len(rows),
                       "reps": args.reps, "solver": "CLARABEL", "solver_tol": TOL, "max_kkt_residual": kkt,
                       "max_kkt_residual_q": kkt_q, "nondegenerate_within_1e-8": f"{within}/{len(nondeg)}", **fam}))

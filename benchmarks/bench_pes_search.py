@@ -43,6 +43,9 @@ def main() -> None:
     ap.add_argument("--over", default="worst", choices=("nominal", "worst", "mean"),
                     help="the criterion (nominal: the family is left out)")
     ap.add_argument("--forms", default="prediction", help="observer forms, comma-separated: prediction,current")
+    ap.add_argument("--floors", default="6,30,6", help="GM dB, PM deg, peak |S| dB (default 6,30,6)")
+    ap.add_argument("--dvsc-notches", action="store_true",
+                    help="give the DVSC controller the baseline's fixed blocks (notches) at its output")
     args = ap.parse_args()
     t_import = time.process_time()
     import control
@@ -64,15 +67,20 @@ def main() -> None:
         pid = tune_pid(control.ss(p.A, p.B, p.C, p.D, p.ts), 1000.0, 40.0,
                        blocks=(notch(7300.0, 20.0, 2500.0, p.ts),), name="PID+notch")
     p = d.plant
+    gm, pm, ps = (float(x) for x in args.floors.split(","))
+    floors = MarginFloors(gain_margin_db=gm, phase_margin_deg=pm, peak_sensitivity_db=ps)
     if args.over == "nominal":
         fam = ()
+    blocks = tuple(getattr(pid, "blocks", ())) if args.dvsc_notches else ()
     t0 = time.process_time()
     try:
-        plain = auto_design(p, d.disturbances, track_pitch=d.track_pitch, members=fam)
+        plain = auto_design(p, d.disturbances, track_pitch=d.track_pitch, members=fam, floors=floors,
+                            input_blocks=blocks)
         seed_note = "plain qLTR: auto-rho with the floors on every member"
     except DesignError as exc:  # no rho meets the floors on every member: the seed asks stability only
         print("plain qLTR with the floors:", str(exc)[:300])
-        plain = auto_design(p, d.disturbances, track_pitch=d.track_pitch, members=fam, floors=MarginFloors())
+        plain = auto_design(p, d.disturbances, track_pitch=d.track_pitch, members=fam, floors=MarginFloors(),
+                            input_blocks=blocks)
         seed_note = "plain qLTR: no rho meets the floors on every member; auto-rho with stability only"
     t_plain = time.process_time() - t0
     grid = {"alphas": (-0.9, -0.5), "rhos": (1e4, 1e6, 1e8), "q_scales": (1.0, 10.0)} if args.quick else \
@@ -80,7 +88,7 @@ def main() -> None:
     t0 = time.process_time()
     res = pes_search(p, d.disturbances, members=fam, track_pitch=d.track_pitch, over=args.over,
                      seed=(plain.alpha, plain.rho_relative), baseline=pid, forms=tuple(args.forms.split(",")),
-                     **grid)
+                     floors=floors, input_blocks=blocks, **grid)
     t_search = time.process_time() - t0
     header, rows = res.table()
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
@@ -96,7 +104,7 @@ def main() -> None:
                                        "worst": 100 * s.worst_pes / d.track_pitch, "feasible": s.feasible}
 
     out = {
-        "problem": args.file or "demo drive (dvsc.pipeline.rules_demo)", "over": args.over,
+        "problem": args.file or "demo drive (dvsc.pipeline.rules_demo)", "over": args.over, "floors": args.floors, "dvsc_notches": args.dvsc_notches,
         "forms": args.forms,
         "best_stable": None if res.best_stable is None else {
             "alpha": res.best_stable.alpha, "rho_relative": res.best_stable.rho_relative,

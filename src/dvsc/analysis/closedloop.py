@@ -2,10 +2,12 @@
 
 A sharp closed-loop resonance (a pole at ``|z| = 0.9997``) is narrower than
 the spacing of any practical fixed grid, so the peak of ``|S|`` is found by
-refinement: besides every local maximum of the grid, the frequency of every
-complex closed-loop pole is bracketed (half-width a few times its damping
-times its natural frequency, the width of its resonance), sampled finely,
-and the best point maximised by Brent's method.
+refinement. Given a realization of the function, :func:`refine_peak`
+certifies the peak by level sets (a ``2n x 2n`` eigenvalue problem says
+where the function crosses a level, so nothing the grid missed escapes);
+otherwise every local maximum of the grid and the frequency of every complex
+closed-loop pole (bracketed by a few times its damping times its natural
+frequency, the width of its resonance) is refined by Brent's method.
 """
 
 from __future__ import annotations
@@ -13,15 +15,17 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import numpy as np
-import scipy.optimize
+import scipy.linalg
 
 from .._format import num
-from .._tol import spacing_tol
+from .._tol import EPS, spacing_tol
 from .._validate import SystemData
 from ..errors import InputError
+from ..lti.scaling import state_scaling_unchecked
 
-__all__ = ["unity_feedback_poles", "stability", "default_grid", "add_pole_points", "pole_features", "refine_peak",
-           "BOUNDARY_ULPS", "PEAK_BRACKET", "PEAK_SAMPLES", "PEAK_XTOL_REL"]
+__all__ = ["unity_feedback_poles", "sensitivity_realization", "stability", "default_grid", "add_pole_points", "pole_features", "refine_peak",
+           "level_crossings", "BOUNDARY_ULPS", "PEAK_BRACKET", "PEAK_SAMPLES", "PEAK_XTOL_REL", "PEAK_CERTIFY_DB",
+           "LEVEL_CIRCLE_TOL"]
 
 #: A pole within this many units of round-off of the stability boundary
 #: (``|z| = 1`` or ``Re s = 0``) counts as on it, i.e. not stable: rounding
@@ -44,6 +48,24 @@ PEAK_SAMPLES = 41
 #: to round-off (the crest is quadratic: a 1e-10 relative miss costs ~1e-14 dB
 #: even for damping 1e-4).
 PEAK_XTOL_REL = 1e-10
+
+#: The level-set search certifies that no frequency of the span has ``f`` more than this (dB) above the
+#: returned peak: a tenth of the 0.01 dB of issue 10.4, leaving the rest to the eigenvalues' rounding.
+PEAK_CERTIFY_DB = 1e-3
+
+#: Eigenvalues of the level-set pencil within this distance of the unit circle (``|Re s| / |s|`` in
+#: continuous time) are taken as level crossings. QZ puts true crossings within 1e-11 of the circle on
+#: most loops and within 1.4e-4 on the worst measured one (an ill-conditioned DVSC loop, 1e-5 below its
+#: peak); a false candidate costs one evaluation of ``f`` and cannot hide a crossing, so the margin is wide.
+LEVEL_CIRCLE_TOL = 1e-2
+
+#: Level tests before the exhaustive refinement takes over (the iteration converges quadratically:
+#: 1-3 tests on every loop measured).
+LEVEL_ITERATIONS = 30
+
+#: ``gamma^2 I - D'D`` with a condition number above ``LEVEL_RCOND / eps`` (``gamma`` practically a
+#: singular value of ``D``) admits no level test: the exhaustive refinement answers.
+LEVEL_RCOND = 1e-6
 
 #: Points of the default logarithmic grid (plus those placed at the poles).
 DEFAULT_POINTS = 4000
@@ -95,6 +117,40 @@ def unity_feedback_poles(sd: SystemData) -> np.ndarray:
     if sd.A.size == 0:
         return np.empty(0, dtype=complex)
     return np.linalg.eigvals(sd.A - sd.B @ np.linalg.solve(ID, sd.C)).astype(complex)
+
+
+def sensitivity_realization(sd: SystemData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C, D)`` of ``S = (I + L)^{-1}`` for a loop ``L`` given as a system (unity negative feedback).
+
+    With ``E = (I + D)^{-1}``: ``S = (A - B E C, B E, -E C, E)``; ``T = I - S``
+    shares ``A`` and ``B`` (``C_T = E C``, ``D_T = I - E``).
+
+    Parameters
+    ----------
+    sd : SystemData
+        The loop ``L`` (square).
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+
+    Raises
+    ------
+    InputError
+        If ``I + D`` is singular.
+
+    Examples
+    --------
+    >>> L = SystemData(np.array([[0.0]]), np.array([[1.0]]), np.array([[2.0]]), np.zeros((1, 1)), None)
+    >>> [float(x[0, 0]) for x in sensitivity_realization(L)]  # S = s / (s + 2) = 1 - 2 / (s + 2)
+    [-2.0, 1.0, -2.0, 1.0]
+    """
+    p = sd.D.shape[0]
+    ID = np.eye(p) + sd.D
+    if np.linalg.matrix_rank(ID) < p:
+        raise InputError("I + D is singular: unity feedback around this loop is not well posed (algebraic loop)")
+    E = np.linalg.inv(ID)
+    return sd.A - sd.B @ E @ sd.C, sd.B @ E, -E @ sd.C, E
 
 
 def _pole_text(lam: complex, dt: float | None) -> str:
@@ -279,13 +335,44 @@ def refine_peak(
     fw: np.ndarray,
     poles: Any,
     dt: float | None,
+    *,
+    system: tuple | None = None,
 ) -> tuple[float, float]:
-    """``(peak, w_peak)``: the maximum of ``f`` (``omega -> values``) near the grid's and the poles' maxima.
+    """``(peak, w_peak)``: the maximum of ``f`` (``omega -> values``) over the grid's span ``[w[0], w[-1]]``.
 
-    ``fw = f(w)`` on the grid ``w`` (ascending). Candidates: every local
-    maximum of the grid (refined between its neighbours) and the best of
-    :data:`PEAK_SAMPLES` points in the bracket of every complex pole in the
-    grid's span; each candidate is polished by bounded Brent maximisation.
+    ``fw = f(w)`` on the grid ``w`` (ascending). With ``system = (A, B, C, D)``,
+    a realization of the transfer function ``G`` with ``f = sigma_max(G)`` at
+    ``z = exp(j w dt)`` (``s = j w`` for ``dt=None``), the peak is found and
+    **certified** by level sets (below); without it every local maximum of the
+    grid and every complex pole's bracket is refined (the exhaustive
+    :func:`_refine_all_maxima`, also the fallback where a level test fails).
+
+    The level-set rule (Boyd, Balakrishnan and Kabamba 1989; Bruinsma and
+    Steinbuch 1990). For ``gamma`` not a singular value of ``D``, let
+    ``R = gamma^2 I - D'D``, ``Ab = A + B R^-1 D'C``, ``P = B R^-1 B'`` and
+    ``Q = C'(I + D R^-1 D')C``. If ``gamma`` is a singular value of
+    ``G(e^{j theta})`` (``A`` without eigenvalues there), with
+    ``G' G u = gamma^2 u``, ``x = (zI - A)^-1 B u`` and
+    ``q = (z^-1 I - A')^-1 C'(Cx + Du)`` the vector ``[x; q]`` is nonzero (else
+    ``gamma`` were a singular value of ``D``) and
+    ``[[Ab, P], [0, I]] v = z [[I, 0], [Q, Ab']] v`` at ``z = e^{j theta}``
+    (continuous time: ``[[Ab, P], [-Q, -Ab']] v = s v`` at ``s = j w``).
+    So every frequency where some singular value of ``G`` crosses ``gamma``
+    is the angle of a unit-circle eigenvalue of that pencil. Take ``X``, the
+    angles in the span of every eigenvalue within :data:`LEVEL_CIRCLE_TOL` of
+    the circle (extra points do no harm). Between two consecutive points of
+    ``X`` plus the span's ends, ``f - gamma`` is continuous without zeros,
+    so of one sign: probing each interval's midpoint (and the points of ``X``)
+    decides where ``f > gamma``. If no probe exceeds ``gamma``, then
+    ``f <= gamma`` on the whole span. The iteration: ``best`` = the grid's
+    maximum polished by Brent's method; test ``gamma = best *
+    10^(PEAK_CERTIFY_DB / 20)``; while some probe exceeds it, polish that
+    probe's interval (Brent) into the new ``best`` and test again. On exit no
+    frequency of the span has ``f`` more than :data:`PEAK_CERTIFY_DB` above
+    the returned peak (a tenth of the 0.01 dB promised by issue 10.4), whatever
+    the grid missed, however lightly damped the mode; the cost is one
+    ``2n x 2n`` eigenvalue problem per test (1-3 tests on every loop measured),
+    not one Brent search per grid maximum.
 
     Parameters
     ----------
@@ -294,8 +381,10 @@ def refine_peak(
     w, fw : ndarray
         Grid and ``f`` on it.
     poles : array_like
-        Closed-loop poles (their resonances are bracketed).
+        Closed-loop poles (their resonances are bracketed by the exhaustive refinement).
     dt : float or None
+    system : tuple (A, B, C, D), optional
+        A realization of the function whose largest singular value ``f`` is (same ``dt``).
 
     Returns
     -------
@@ -312,6 +401,35 @@ def refine_peak(
     >>> w = np.linspace(0.1, 10.0, 50)
     >>> round(refine_peak(f, w, f(w), [-0.01 + np.sqrt(10 - 1e-4) * 1j], None)[0], 3)
     15.811
+    >>> G = (np.array([[0.0, 1.0], [-10.0, -0.02]]), np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]), np.zeros((1, 1)))
+    >>> round(refine_peak(f, w, f(w), [], None, system=G)[0], 3)  # the same function, certified by level sets
+    15.811
+    """
+    if system is not None and w.size > 1:
+        try:
+            found = _certified_peak(f, w, fw, system, dt)
+        except np.linalg.LinAlgError:  # QZ did not converge: the exhaustive search still answers
+            found = None
+        if found is not None:
+            return found
+    return _refine_all_maxima(f, w, fw, poles, dt)
+
+
+def _refine_all_maxima(
+    f: Callable[[np.ndarray], np.ndarray],
+    w: np.ndarray,
+    fw: np.ndarray,
+    poles: Any,
+    dt: float | None,
+) -> tuple[float, float]:
+    """The exhaustive refinement: every local maximum of the grid and the bracket of every complex pole.
+
+    Candidates: every local maximum of the grid (refined between its
+    neighbours) and the best of :data:`PEAK_SAMPLES` points in the bracket of
+    every complex pole in the grid's span; each candidate is polished by
+    bounded Brent maximisation. Kept for functions given without a
+    realization, as the fallback of the level-set search and as the
+    reference of ``benchmarks/bench_margins.py``.
     """
     fw = np.where(np.isfinite(fw), fw, -np.inf)
     lo, hi = float(w[0]), float(w[-1])
@@ -336,14 +454,121 @@ def refine_peak(
     return best_v, best_w
 
 
+def _finite(v: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(v), v, -np.inf)
+
+
+def _certified_peak(f: Callable, w: np.ndarray, fw: np.ndarray, system: tuple, dt: float | None):
+    """The level-set search of :func:`refine_peak`; None where a level test cannot be made."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in system)
+    if A.size:
+        T = state_scaling_unchecked(A, B, C)  # power-of-two balancing: exact, and the pencil keeps its digits
+        A, B, C = A / T[:, None] * T[None, :], B / T[:, None], C * T[None, :]
+    fw = _finite(np.asarray(fw, dtype=float))
+    lo, hi = float(w[0]), float(w[-1])
+    k0 = int(np.argmax(fw))
+    best, wb = float(fw[k0]), float(w[k0])
+    if not np.isfinite(best):
+        return None
+    v, x = _maximise(f, float(w[max(k0 - 1, 0)]), float(w[min(k0 + 1, w.size - 1)]))
+    if v > best:
+        best, wb = v, x
+    lift = 10.0 ** (PEAK_CERTIFY_DB / 20.0)
+    for _ in range(LEVEL_ITERATIONS):
+        gamma = best * lift
+        x = level_crossings(A, B, C, D, dt, gamma, lo, hi)
+        if x is None:
+            return None
+        pts = np.unique(np.concatenate([[lo], x, [hi]]))
+        probe = np.concatenate([x, 0.5 * (pts[:-1] + pts[1:])])
+        if probe.size == 0:
+            return best, wb
+        fp = _finite(np.asarray(f(probe), dtype=float))
+        j = int(np.argmax(fp))
+        if not fp[j] > gamma:
+            return best, wb  # certified: f <= gamma on the whole span
+        kl, kr = np.searchsorted(pts, probe[j], side="left"), np.searchsorted(pts, probe[j], side="right")
+        a, b = float(pts[max(kl - 1, 0)]), float(pts[min(kr, pts.size - 1)])  # the probe's neighbours in X
+        v, x = _maximise(f, a, b)
+        best, wb = (v, x) if v > fp[j] else (float(fp[j]), float(probe[j]))
+    return None
+
+
+def level_crossings(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, dt: float | None,
+                    gamma: float, lo: float, hi: float) -> np.ndarray | None:
+    """Frequencies in ``(lo, hi)`` where a singular value of ``G = (A, B, C, D)`` may cross ``gamma``.
+
+    The angles (``dt``) or imaginary parts of the eigenvalues of the level-set
+    pencil of :func:`refine_peak` within :data:`LEVEL_CIRCLE_TOL` of the unit
+    circle (of the imaginary axis, relative to ``|s|``): a superset of the
+    crossings. None where ``gamma`` is (nearly) a singular value of ``D`` or
+    the eigenvalues are not finite numbers.
+
+    Parameters
+    ----------
+    A, B, C, D : ndarray
+        The realization (float).
+    dt : float or None
+    gamma : float
+        The level.
+    lo, hi : float
+        The span (rad/s).
+
+    Returns
+    -------
+    ndarray or None
+        Ascending frequencies (rad/s).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        QZ or the eigenvalue iteration did not converge.
+
+    Examples
+    --------
+    >>> A, B, C, D = np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1))
+    >>> level_crossings(A, B, C, D, None, 1 / np.sqrt(2), 0.1, 10.0)  # |1/(jw + 1)| = 1/sqrt(2) at w = 1
+    array([1.])
+    """
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    R = gamma * gamma * np.eye(m) - D.T @ D
+    if np.linalg.cond(R) * EPS > LEVEL_RCOND:  # gamma is a singular value of D: no pencil
+        return None
+    RD = np.linalg.solve(R, D.T @ C)
+    Ab = A + B @ RD
+    P = B @ np.linalg.solve(R, B.T)
+    Q = C.T @ C + (C.T @ D) @ RD
+    if dt is None:
+        s = np.linalg.eigvals(np.block([[Ab, P], [-Q, -Ab.T]]))
+        if not np.all(np.isfinite(s)):
+            return None
+        near = np.abs(s.real) <= LEVEL_CIRCLE_TOL * np.abs(s)
+        x = np.abs(s.imag[near])
+    else:
+        I, Z = np.eye(n), np.zeros((n, n))
+        alpha, beta = scipy.linalg.eigvals(np.block([[Ab, P], [Z, I]]), np.block([[I, Z], [Q, Ab.T]]),
+                                           homogeneous_eigvals=True, check_finite=False)
+        if not (np.all(np.isfinite(alpha)) and np.all(np.isfinite(beta))):
+            return None
+        fin = np.abs(beta) > EPS * np.abs(alpha)  # the others are infinite (A singular)
+        z = alpha[fin] / beta[fin]
+        near = np.abs(np.abs(z) - 1.0) <= LEVEL_CIRCLE_TOL
+        x = np.abs(np.angle(z[near])) / dt
+    return np.unique(x[(x > lo) & (x < hi)])
+
+
 def _maximise(f: Callable[[np.ndarray], np.ndarray], a: float, b: float) -> tuple[float, float]:
     if not b > a:
         return -np.inf, a
+    # scipy.optimize costs ~0.1 s to import (measured): loaded only where a peak is refined, not by `dvsc check`
+    import scipy.optimize
 
-    def neg(x: float) -> float:
-        v = float(f(np.array([x]))[0])
+    c = 0.5 * (a + b)  # searched as an offset from the middle: Brent's sqrt(eps)|x| term then scales with the bracket
+
+    def neg(u: float) -> float:
+        v = float(f(np.array([c + u]))[0])
         return -v if np.isfinite(v) else np.inf
 
-    res = scipy.optimize.minimize_scalar(neg, bounds=(a, b), method="bounded",
+    res = scipy.optimize.minimize_scalar(neg, bounds=(a - c, b - c), method="bounded",
                                          options={"xatol": PEAK_XTOL_REL * b})
-    return -float(res.fun), float(res.x)
+    return -float(res.fun), float(c + res.x)

@@ -6,9 +6,9 @@ loop), with the balanced Hessenberg evaluator of :mod:`dvsc.lti.freqresp`
 (no polynomials, so badly scaled plants such as the disk drive keep their
 digits). Every crossing found on the grid is solved to full precision
 (Brent's method on ``log|L|`` for gain crossovers, on ``Im L`` for phase
-crossovers) and the peak of ``|S| = 1/|1 + L|`` is refined around every
-local maximum of the grid and every complex closed-loop pole
-(:func:`dvsc.analysis.closedloop.refine_peak`).
+crossovers) and the peak of ``|S| = 1/|1 + L|`` is found and certified by
+level sets on a realization of ``S`` (:func:`dvsc.analysis.closedloop.refine_peak`:
+no frequency of the grid's span is more than 0.001 dB above it).
 
 Headline figures (as a drive engineer reads them): the phase margin ``pm``
 at the **first (lowest) gain crossover** ``wcp``, and the gain margin ``gm``
@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
-import scipy.optimize
 
 from .._format import db as fmt_db
 from .._format import deg as fmt_deg
@@ -36,7 +35,8 @@ from .._validate import SystemData
 from ..errors import DimensionError, InputError
 from ..lti.freqresp import ReducedSystems, as_dt, as_omega
 from ._common import db, is_system, system_input
-from .closedloop import add_pole_points, default_grid, refine_peak, stability, unity_feedback_poles
+from .closedloop import (add_pole_points, default_grid, refine_peak, sensitivity_realization, stability,
+                         unity_feedback_poles)
 from .crossover import BRENT_XTOL_REL, crossover_frequencies
 
 __all__ = ["Crossing", "Margins", "margins", "loop_at_a_time_margins"]
@@ -203,6 +203,9 @@ def _phase_root(w: np.ndarray, im: np.ndarray, re: np.ndarray, i: int, ev: Calla
     if ev is None:  # data: interpolate the crossing and the real part there
         t = im[i] / (im[i] - im[i + 1])
         return float(w[i] + t * (w[i + 1] - w[i])) if re[i] + t * (re[i + 1] - re[i]) < 0 else None
+    # scipy.optimize costs ~0.1 s to import (measured): loaded where a crossing is solved, not by `dvsc check`
+    import scipy.optimize
+
     try:
         x = scipy.optimize.brentq(lambda v: float(ev(v).imag), w[i], w[i + 1],
                                   xtol=BRENT_XTOL_REL * w[i + 1], rtol=BRENT_XTOL_REL)
@@ -283,8 +286,12 @@ def margins(L: Any, *, omega: Any = None, closed_loop_poles: Any = None, dt: flo
     """
     sd, data, w = _loop_input(L, omega, dt)
     dt = sd.dt if sd is not None else as_dt(dt)
-    ev, ol_poles = None, np.empty(0, dtype=complex)
+    ev, ol_poles, sys_S = None, np.empty(0, dtype=complex), None
     if sd is not None:
+        try:
+            sys_S = sensitivity_realization(sd)  # certifies the peak of |S| (closedloop.refine_peak)
+        except InputError:  # I + D singular: said by unity_feedback_poles unless the poles are given
+            sys_S = None
         red = ReducedSystems(sd.A, sd.B, sd.C, sd.D, dt=dt)  # reduced once for the grid and every refinement
 
         def ev(x: Any) -> Any:
@@ -301,10 +308,10 @@ def margins(L: Any, *, omega: Any = None, closed_loop_poles: Any = None, dt: flo
         poles = np.concatenate([ol_poles, cl])
         w = default_grid(poles, dt) if w is None else add_pole_points(w, poles, dt)
         data = ev(w)
-    return _assemble(w, data, ev, dt, cl, stable, reason)
+    return _assemble(w, data, ev, dt, cl, stable, reason, sys_S)
 
 
-def _assemble(w, Lw, ev, dt, cl, stable, reason) -> Margins:
+def _assemble(w, Lw, ev, dt, cl, stable, reason, sys_S=None) -> Margins:
     mag = np.abs(Lw)
     refine = None if ev is None else (lambda x: float(abs(ev(x))))
     wgc = crossover_frequencies(w, mag, direction="both", refine=refine)
@@ -329,12 +336,12 @@ def _assemble(w, Lw, ev, dt, cl, stable, reason) -> Margins:
     after = np.flatnonzero(wpc > wcp) if wcp is not None else np.arange(wpc.size)
     wcg = float(wpc[after[0]]) if after.size else None
     gm = float(gms[after[0]]) if after.size else float("inf")
-    peak, wpk = _peak_sensitivity(w, Lw, ev, cl, dt)
+    peak, wpk = _peak_sensitivity(w, Lw, ev, cl, dt, sys_S)
     return Margins(gm=gm, gm_db=float(db(gm)), pm=pm, wcg=wcg, wcp=wcp, peak_sensitivity=peak,
                    w_peak_sensitivity=wpk, peak_sensitivity_db=float(db(peak)), **common)
 
 
-def _peak_sensitivity(w, Lw, ev, cl, dt) -> tuple[float, float]:
+def _peak_sensitivity(w, Lw, ev, cl, dt, sys_S=None) -> tuple[float, float]:
     with np.errstate(divide="ignore", invalid="ignore"):
         Sw = 1.0 / np.abs(1.0 + Lw)
     if ev is None:
@@ -345,7 +352,7 @@ def _peak_sensitivity(w, Lw, ev, cl, dt) -> tuple[float, float]:
         with np.errstate(divide="ignore", invalid="ignore"):
             return 1.0 / np.abs(1.0 + ev(x))
 
-    return refine_peak(f, w, Sw, cl, dt)
+    return refine_peak(f, w, Sw, cl, dt, system=sys_S)
 
 
 def loop_at_a_time_margins(L: Any, *, omega: Any = None, dt: float | None = None) -> tuple[Margins, ...]:

@@ -4,13 +4,14 @@
 (:class:`dvsc.models.dual_stage.DualStagePlant`: outputs head position and PZT
 displacement, ``D = 0``) with a controller from the measurement to both inputs::
 
-    plant      x(k+1) = A x + B [u_vcm + d_in; u_pzt],   y = C_h x,   y_p = C_p x
+    plant      x(k+1) = A x + B [u_vcm; u_pzt] + B_v d_in,   y = C_h x,   y_p = C_p x
     sensor     y_m = y + d_out + n
     controller inputs [y_m, r], outputs [u_vcm, u_pzt, extra...]
                (MultiImplementedController; DualBaseline: e = r - y_m; or any (A, B, C, D) in that form)
 
 Exogenous inputs are those of :mod:`dvsc.analysis.servo` (``r, d_in, d_out, n``;
-force noise enters at the VCM), outputs ``pes = y_m - r``, ``off_track = y +
+force noise enters at the VCM itself: ``B_v`` is the bare VCM column, after any
+input blocks of the controller, :attr:`~dvsc.models.dual_stage.DualStagePlant.bare_B`), outputs ``pes = y_m - r``, ``off_track = y +
 d_out - r``, ``position``, ``u`` (the VCM input), ``u_pzt``, ``pzt`` (the PZT
 displacement) and the controller's extra outputs (``S_vcm``, ``S_pzt``).
 
@@ -55,7 +56,8 @@ from .margins import margins
 from .pes import pes_analysis
 from .servo import EXOGENOUS, ServoLoop
 
-__all__ = ["DualLoop", "dual_loop", "MimoAnalysis", "mimo_analysis", "OUTPUTS", "GRID_POINTS"]
+__all__ = ["DualLoop", "dual_loop", "MimoAnalysis", "mimo_analysis", "DualResponses", "dual_responses", "OUTPUTS",
+           "GRID_POINTS"]
 
 #: Outputs of every dual-stage loop before the controller's extra ones.
 OUTPUTS = ("pes", "off_track", "position", "u", "u_pzt", "pzt")
@@ -233,6 +235,8 @@ def dual_loop(plant: Any, controller: Any, *, disturbances: Any = (), ts: float 
     """
     stroke = getattr(plant, "stroke", None)
     pitch = getattr(plant, "track_pitch", None)
+    # force noise acts on the VCM itself, not through the controller's input blocks (DualStagePlant.bare_B)
+    force_col = np.asarray(plant.bare_B, float)[:, 0] if hasattr(plant, "bare_B") else None
     if hasattr(plant, "block"):
         plant, ts = (plant.A, plant.B, plant.C, plant.D), plant.ts
     args = plant[:4] if isinstance(plant, tuple) else (plant,)
@@ -251,7 +255,7 @@ def dual_loop(plant: Any, controller: Any, *, disturbances: Any = (), ts: float 
     Acl = np.block([[A + B @ Duy[:2] @ Ch, B @ Cu[:2]], [Bk[:, :1] @ Ch, Ak]])
     Bcl = np.zeros((n + nk, 4))
     Bcl[:, 0] = np.concatenate([(B @ Dur[:2])[:, 0], Bk[:, 1]])
-    Bcl[:n, 1] = B[:, 0]
+    Bcl[:n, 1] = B[:, 0] if force_col is None else force_col
     Bcl[:, 2] = Bcl[:, 3] = np.concatenate([(B @ Duy[:2])[:, 0], Bk[:, 0]])
     zk = np.zeros((1, nk))
     rows_C = [np.hstack([Ch, zk])] * 3
@@ -411,7 +415,8 @@ def _channel_loops(Li: tuple) -> list[tuple]:
 
 
 def mimo_analysis(loop: DualLoop, *, name: str = "controller", member: str = "nominal", omega: Any = None,
-                  track_pitch: float | None = None, stroke: float | None = None, spectrum: bool = False) -> MimoAnalysis:
+                  track_pitch: float | None = None, stroke: float | None = None, output: str = "pes",
+                  combine: str = "rss", spectrum: bool = False) -> MimoAnalysis:
     """Margins of each loop, sensitivity peaks, analytic 3-sigma PES and PZT stroke use (module docstring).
 
     Parameters
@@ -423,6 +428,11 @@ def mimo_analysis(loop: DualLoop, *, name: str = "controller", member: str = "no
         Search grid (rad/s); default :data:`GRID_POINTS` log points to Nyquist plus pole points.
     track_pitch, stroke : float, optional
         Output units; default the plant's.
+    output : {"pes", "off_track"}
+        The scored signal (:func:`~dvsc.analysis.pes.pes_analysis`): the measured PES (sensor noise
+        included) or the true head position relative to the track.
+    combine : {"rss", "linear"}
+        How RRO and NRRO make one 3-sigma.
     spectrum : bool
         Keep the PES spectrum (in ``.pes``).
 
@@ -470,7 +480,7 @@ def mimo_analysis(loop: DualLoop, *, name: str = "controller", member: str = "no
     Si = ReducedSystems(Ai - Bi @ Ci, Bi, -Ci, np.eye(2), dt=loop.ts)  # (I + L_i)^-1 = I - C (zI - A + BC)^-1 B
     ps, fs = _peak(lambda x: np.abs(S(x)[:, 0, 0]), w)
     pi, fi = _peak(lambda x: _balanced_sigma(Si(x)), w)
-    pa = pes_analysis(loop.servo_view("pes"), track_pitch=pitch, spectrum=spectrum)
+    pa = pes_analysis(loop.servo_view("pes"), track_pitch=pitch, output=output, combine=combine, spectrum=spectrum)
     pz = pes_analysis(loop.servo_view("pzt"), spectrum=False)
     shares = tuple({"name": s.name, "where": s.where, "variance": s.variance, "fraction": s.fraction}
                    for s in pa.shares)
@@ -480,3 +490,93 @@ def mimo_analysis(loop: DualLoop, *, name: str = "controller", member: str = "no
         pa.three_sigma, pa.three_sigma_percent, pa.rms_rro, pa.sigma_nrro, pz.three_sigma,
         None if st is None else pz.three_sigma / st, shares, {"vcm": mv, "pzt": mp, "output": mo}, pa)
 
+
+
+@dataclass(frozen=True, repr=False)
+class DualResponses(Result):
+    """Frequency responses of a dual-stage loop for drawings: ``S``, ``T``, the loop at the sensor, per-path shares.
+
+    Attributes
+    ----------
+    freq_hz : ndarray
+    S : complex ndarray
+        From output disturbance to PES (``= 1 / (1 + L_o)``).
+    T : complex ndarray
+        ``1 - S``.
+    L : complex ndarray
+        The loop broken at the sensor, ``L_o = P K``.
+    L_vcm, L_pzt : complex ndarray
+        Its two paths: ``P_v K_v`` and ``P_p K_p`` (``L_o = L_vcm + L_pzt``).
+    input_sigma : ndarray
+        ``sigma_max`` of the input sensitivity with the units-invariant scaling.
+    stable : bool
+
+    Examples
+    --------
+    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.design.dual_baseline import tune_dual_baseline
+    >>> p = example_dual_stage()
+    >>> r = dual_responses(dual_loop(p, tune_dual_baseline(p, vcm_crossover_hz=800.0, pzt_crossover_hz=2500.0)),
+    ...                    np.array([100.0, 1000.0]))
+    >>> bool(np.allclose(r.S * (1 + r.L), 1.0)), bool(np.allclose(r.L, r.L_vcm + r.L_pzt))
+    (True, True)
+    """
+
+    _plot_kind: ClassVar[str | None] = None
+
+    freq_hz: np.ndarray
+    S: np.ndarray
+    T: np.ndarray
+    L: np.ndarray
+    L_vcm: np.ndarray
+    L_pzt: np.ndarray
+    input_sigma: np.ndarray
+    stable: bool
+
+
+def dual_responses(loop: DualLoop, freq_hz: Any) -> DualResponses:
+    """``S``, ``T``, the loop at the sensor and its two paths, and the input sensitivity on a grid (Hz).
+
+    Parameters
+    ----------
+    loop : DualLoop
+    freq_hz : array_like
+        Frequencies (Hz, > 0).
+
+    Returns
+    -------
+    DualResponses
+
+    Raises
+    ------
+    InputError
+        Not a :class:`DualLoop`.
+
+    Examples
+    --------
+    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.design.dual_baseline import tune_dual_baseline
+    >>> p = example_dual_stage()
+    >>> r = dual_responses(dual_loop(p, tune_dual_baseline(p, vcm_crossover_hz=800.0, pzt_crossover_hz=2500.0)),
+    ...                    [10.0])
+    >>> bool(abs(r.S[0]) < 0.01)  # the product S_v S_p is small at 10 Hz
+    True
+    """
+    if not isinstance(loop, DualLoop):
+        raise InputError(f"loop must be a DualLoop (from dual_loop); got {type(loop).__name__}")
+    f = np.sort(np.atleast_1d(np.asarray(freq_hz, dtype=float)))
+    w = 2 * math.pi * f
+    Ap, Bp, Cp = loop.plant
+    Ak, Bk, Ck, Dk = loop.controller_io
+    n, nk = Ap.shape[0], Ak.shape[0]
+    paths = []
+    for i in range(2):  # L_i = P_i K_i: the head row through input i, the controller's output i (negative feedback)
+        A = np.block([[Ap, Bp[:, [i]] @ Ck[[i]]], [np.zeros((nk, n)), Ak]])
+        B = np.vstack([Bp[:, [i]] * Dk[i, 0], Bk[:, :1]])
+        C = -np.hstack([Cp[:1], np.zeros((1, nk))])
+        paths.append(ReducedSystems(A, B, C, np.zeros((1, 1)), dt=loop.ts)(w)[:, 0, 0])
+    L = paths[0] + paths[1]
+    Ai, Bi, Ci, _ = loop.input_loop()
+    Si = ReducedSystems(Ai - Bi @ Ci, Bi, -Ci, np.eye(2), dt=loop.ts)(w)
+    S = 1.0 / (1.0 + L)
+    return DualResponses(f, S, 1.0 - S, L, paths[0], paths[1], _balanced_sigma(Si), loop.stable)

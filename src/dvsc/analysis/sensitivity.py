@@ -6,8 +6,8 @@ Figures 3.3 and 4.3), loop broken at the plant output ``L = P K``,
     S = (I + P K)^{-1},   T = P K S,   K S  (the transfer to the plant input u,
     up to sign, from an output disturbance or a reference).
 
-Peaks are exact (:func:`dvsc.analysis.closedloop.refine_peak`: grid plus
-refinement at every complex closed-loop pole); for MIMO loops the largest
+Peaks are exact (:func:`dvsc.analysis.closedloop.refine_peak`: grid, then
+certified by level sets on a realization of each function); for MIMO loops the largest
 singular value is used. An unstable closed loop has no peaks (None, with
 the reason).
 """
@@ -26,7 +26,8 @@ from .._validate import SystemData
 from ..errors import DimensionError, InputError
 from ..lti.freqresp import ReducedSystems, as_omega, singular_values
 from ._common import db, system_input
-from .closedloop import add_pole_points, default_grid, refine_peak, stability, unity_feedback_poles
+from .closedloop import (add_pole_points, default_grid, refine_peak, sensitivity_realization, stability,
+                         unity_feedback_poles)
 from .responses import inverse_stack
 
 __all__ = ["Sensitivities", "SensitivityPeak", "sensitivities", "sensitivity_peak", "series_loop"]
@@ -181,10 +182,26 @@ def _pair(P: Any, K: Any, dt: Any) -> tuple[SystemData, SystemData, SystemData]:
     return p, k, series_loop(p, k)
 
 
-def _peak(ev: _Evaluator, which: str, w: np.ndarray, values: np.ndarray, cl: np.ndarray, dt, stable, reason):
+def _realization(L: SystemData, K: SystemData, which: str) -> tuple:
+    """``(A, B, C, D)`` of ``S``, ``T`` or ``K S`` (states of ``L = P K``: ``[x_P; x_K]``), for the peak certificate.
+
+    ``e = S r`` is the input of ``L``; ``T r = C x + D e`` its output; ``K S r = C_K x_K + D_K e``.
+    """
+    A, B, C_S, D_S = sensitivity_realization(L)
+    if which == "S":
+        return A, B, C_S, D_S
+    if which == "T":
+        return A, B, L.C + L.D @ C_S, L.D @ D_S
+    nK = K.A.shape[0]
+    CK = np.hstack([np.zeros((K.C.shape[0], L.A.shape[0] - nK)), K.C])
+    return A, B, CK + K.D @ C_S, K.D @ D_S
+
+
+def _peak(ev: _Evaluator, which: str, w: np.ndarray, values: np.ndarray, cl: np.ndarray, dt, stable, reason,
+          system: tuple | None = None):
     if not stable:
         return SensitivityPeak(which, None, None, None, False, reason)
-    v, x = refine_peak(ev.sigma_max(which), w, values, cl, dt)
+    v, x = refine_peak(ev.sigma_max(which), w, values, cl, dt, system=system)
     return SensitivityPeak(which, float(v), float(db(v)), float(x), True, None)
 
 
@@ -227,7 +244,8 @@ def sensitivities(P: Any, K: Any, omega: Any = None, *, dt: float | None = None)
     ev = _Evaluator(L, k)
     S, T, KS = ev(w)
     sv = {"S": singular_values(S), "T": singular_values(T), "KS": singular_values(KS)}
-    peaks = {c: _peak(ev, c, w, sv[c][:, 0], cl, L.dt, stable, reason) for c in _WHICH}
+    peaks = {c: _peak(ev, c, w, sv[c][:, 0], cl, L.dt, stable, reason, _realization(L, k, c) if stable else None)
+             for c in _WHICH}
     return Sensitivities(w, L.dt, S, T, KS, sv["S"], sv["T"], sv["KS"], cl, stable, reason, peaks)
 
 
@@ -275,4 +293,5 @@ def sensitivity_peak(
     w = default_grid(poles, L.dt) if omega is None else add_pole_points(as_omega(omega), poles, L.dt)
     ev = _Evaluator(L, k)
     f = ev.sigma_max(which)
-    return _peak(ev, which, w, f(w) if stable else np.empty(0), cl, L.dt, stable, reason)
+    return _peak(ev, which, w, f(w) if stable else np.empty(0), cl, L.dt, stable, reason,
+                 _realization(L, k, which) if stable else None)

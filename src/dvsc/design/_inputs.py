@@ -70,8 +70,7 @@ def weight_matrix(Qd: Any, n: int, name: str = "Qd") -> np.ndarray:
     if type(Qd) is np.ndarray and Qd.dtype.char == "d" and Qd.shape == (n, n):
         q = Qd.ravel()
         if q.dot(q) < math.inf:  # finite (squares that overflow take the full path)
-            D = Qd - Qd.T
-            if not D.any():  # exactly symmetric, as rho C'C and M M' are
+            if not np.count_nonzero(Qd - Qd.T):  # exactly symmetric, as rho C'C and M M' are
                 return Qd.copy()
     if not (type(Qd) is np.ndarray and Qd.dtype.char == "d" and Qd.shape == (n, n) and math.isfinite(Qd.sum())):
         Qd = as_matrix(Qd, name, shape=(n, n))

@@ -8,9 +8,10 @@ its time in Python-level dispatch (``np.linalg.eigh`` of an 8 x 8 matrix:
 so the engine calls the LAPACK routines SciPy ships directly. Each wrapper
 checks LAPACK's ``info`` and turns a failure into a typed error.
 
-The engine's hot loop calls the f2py routines below (``dsyevd``, ``dgesv``)
-itself and checks ``info`` there: a wrapper's own Python call frame is
-~0.15 us, about 3 % of an 8 x 8 ``dsyevd``.
+The engine's hot paths call the raw f2py routines re-exported below
+(``dsyevd``, ``dgebal``, ``dgetrf``, ``dgetri``, ``dgesv``, ``dlange``)
+themselves and check ``info`` there: a wrapper's Python call frame costs
+~0.15-0.3 us, and one design makes a dozen such calls.
 """
 
 from __future__ import annotations
@@ -21,10 +22,15 @@ from scipy.linalg import lapack as _lp
 from ..errors import NumericalError
 
 __all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_factor_solve", "lu_inverse", "inverse_or_none", "rcond", "cholesky", "balance",
-           "balance_matrix", "norm1", "dsyevd", "eigh_failed"]
+           "balance_matrix", "norm1", "dsyevd", "dgebal", "dgetrf", "dgetri", "dgesv", "dlange", "eigh_failed"]
 
-#: the raw f2py routine (``w, v, info = dsyevd(M)``); check ``info`` with :func:`eigh_failed`
+#: raw f2py routines for the hot paths (the caller checks ``info``; :func:`eigh_failed` for ``dsyevd``)
 dsyevd = _lp.dsyevd
+dgebal = _lp.dgebal
+dgetrf = _lp.dgetrf
+dgetri = _lp.dgetri
+dgesv = _lp.dgesv
+dlange = _lp.dlange
 
 
 def eigh(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

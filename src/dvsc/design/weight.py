@@ -312,7 +312,7 @@ def _solve(plant: engine.Plant, Qd: np.ndarray, alpha: float, R: float, method: 
         Q_s, mult, mult_h, its = engine.solve_constrained(con, Xd, R, start)
     else:
         (Q_s, mult, mult_h), its = engine.solve_least_squares(con, Xd, R), 0
-    L_s, T = plant.L_s, plant.T
+    L_s = plant.L_s
     D = L_s.T.dot(Q_s).dot(L_s)
     D -= Xd
     D, x = D.ravel(), Xd.ravel()
@@ -320,7 +320,7 @@ def _solve(plant: engine.Plant, Qd: np.ndarray, alpha: float, R: float, method: 
     return WeightSolution(
         Q=Q_s / plant.TT, Qd=Qd, R=R, alpha=alpha, method=method, metric=plant.metric,
         multiplier=mult, distance=dist, relative_distance=dist / nxd if nxd > 0 else None,
-        constraint_residual=engine.constraint_residual(con, Q_s, R), iterations=its, L=L_s * T[:, None],
+        constraint_residual=engine.constraint_residual(con, Q_s, R), iterations=its, L=plant.L.copy(),
         metric_condition=plant.cond, constraint=_tang(con), start=mult_h,
     )
 

@@ -236,6 +236,7 @@ class DualStagePlant(Result):
     output_unit: str = "output units"
     state_names: tuple = field(default=(), repr=False)
     input_blocks: tuple = field(default=((), ()), repr=False, metadata={"json": False})
+    input_map: tuple = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
 
     @property
     def n(self) -> int:
@@ -251,6 +252,21 @@ class DualStagePlant(Result):
     def pzt_row(self) -> np.ndarray:
         """``(1, n)`` row of the PZT displacement."""
         return self.C[1:2]
+
+    @property
+    def bare_B(self) -> np.ndarray:
+        """``(n, 2)``: the bare actuators' input columns (zero on the states of input blocks)."""
+        if self.input_map is None:
+            return self.B
+        return self.input_map[2]
+
+    def actuator_inputs(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """What the actuators get, ``[u_vcm, u_pzt]``, at state ``x`` with block inputs ``v`` (after the input
+        blocks of :meth:`with_input_blocks`; ``v`` itself without blocks)."""
+        if self.input_map is None:
+            return np.asarray(v, float).copy()
+        c, d, _ = self.input_map
+        return c @ x + d * np.asarray(v, float)
 
     def block(self, which: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` of one actuator alone (``"vcm"`` or ``"pzt"``), SISO, to its displacement."""
@@ -281,6 +297,8 @@ class DualStagePlant(Result):
             raise InputError("the plant already has input blocks; add them to the bare plant")
         A, B, C = self.A, self.B, self.C
         n = A.shape[0]
+        # what each actuator gets, u_act = c x + d v (v the input of the outermost block), and the bare columns
+        cmap, dmap, Bbare = np.zeros((2, n)), np.ones(2), B.copy()
         for ch, blocks in ((0, tuple(vcm)), (1, tuple(pzt))):
             for i, b in enumerate(blocks):
                 Ab, Bb, Cb, Db = (np.atleast_2d(np.asarray(getattr(b, k), float)) for k in "ABCD")
@@ -297,9 +315,14 @@ class DualStagePlant(Result):
                 Bn[:n] = B
                 Bn[:n, ch] = B[:, ch] * Db[0, 0]
                 Bn[n:, ch] = Bb[:, 0]
+                cn = np.hstack([cmap, np.zeros((2, nb))])
+                cn[ch, n:] = dmap[ch] * Cb[0]
+                dmap[ch] *= Db[0, 0]
+                cmap, Bbare = cn, np.vstack([Bbare, np.zeros((nb, 2))])
                 A, B, C, n = An, Bn, np.hstack([C, np.zeros((2, nb))]), n + nb
         names = self.state_names + tuple(f"block[{i}]" for i in range(n - self.A.shape[0]))
-        return replace(self, A=A, B=B, C=C, state_names=names, input_blocks=(tuple(vcm), tuple(pzt)))
+        return replace(self, A=A, B=B, C=C, state_names=names, input_blocks=(tuple(vcm), tuple(pzt)),
+                       input_map=(cmap, dmap, Bbare))
 
     def reduced(self, vcm_modes: int = 1, pzt_modes: int = 1) -> "DualStagePlant":
         """A reduced design model: the first modes of each actuator (a static gain kept where there is no rigid

@@ -74,6 +74,16 @@ _WHERE = {
     "design_target": "target",
     "frequency_grid": "target",
     "noise_matrices": "target",
+    "auto_design": "rules_design",
+    "RulesDesign": "rules_design",
+    "auto_phi": "rules",
+    "layer_check": "rules",
+    "integral_action": "rules_integral",
+    "plant_scales": "rules_scale",
+    "pes_search": "optimize",
+    "PesSearchResult": "optimize_result",
+    "lqg_controller": "lqg",
+    "LoopEvaluator": "optimize_eval",
 }
 
 __all__ = [
@@ -123,6 +133,16 @@ __all__ = [
     "inside_layer_loop",
     "member_loop",
     "evaluate_family",
+    "auto_design",
+    "RulesDesign",
+    "auto_phi",
+    "layer_check",
+    "integral_action",
+    "plant_scales",
+    "pes_search",
+    "PesSearchResult",
+    "lqg_controller",
+    "LoopEvaluator",
 ]
 
 

@@ -495,9 +495,12 @@ def _limits(res: AutoRhoResult, plant: SampledPlant, target: TargetDesign, omega
     cause, message = res.cause, res.message
     zeros: tuple = ()
     if not res.reached:
-        diag = diagnostics if diagnostics is not None else plant_diagnostics(plant)
-        zeros = tuple(z for z in diag.zero_info if z.outside_unit_circle)
-        if diagnostics is None and res.rho is not None and cause is not None:
+        try:
+            diag = diagnostics if diagnostics is not None else plant_diagnostics(plant)
+        except (DvscError, ValueError, np.linalg.LinAlgError):  # the zeros are a report: never fail the search on them
+            diag = None
+        zeros = () if diag is None else tuple(z for z in diag.zero_info if z.outside_unit_circle)
+        if diagnostics is None and diag is not None and res.rho is not None and cause is not None:
             best = next(p for p in res.scan if p.rho == res.rho)
             new = _causes(res.scan, best, diag, rho_max)
             message = message.replace(f"limiting cause: {cause}", f"limiting cause: {new}")

@@ -1,62 +1,76 @@
-"""Design steps for dual-stage drives (issue 17): family, multi-input qLTR DVSC, decoupled baseline, scores.
+"""Design steps for dual-stage drives (issue 17): controller blocks, target filter, multi-input qLTR DVSC.
 
-The steps the example and (later) the design files share:
+The steps the example (:mod:`dvsc.pipeline.dual_study`) and the design files
+(:mod:`dvsc.project.api_dual`) share:
 
-1. **plant and family**: :func:`dual_family` perturbs a
-   :class:`~dvsc.models.dual_stage.DualStagePlant` over temperature (every mode
-   frequency and damping of both actuators: :data:`TEMPERATURES`) and the PZT
-   gain (+-5 %), product of both;
-2. **target filter**: :func:`dual_target`, the Kalman filter of the two-input
-   plant with noise at both inputs (PZT share ``pzt_noise``), ``Q`` scaled so the
-   target loop crosses 0 dB at the requested frequency
+1. **plant and family**: :func:`dvsc.pipeline.dual_family.dual_family` (temperature corners x PZT gain);
+2. **controller blocks**: :func:`dual_blocks`, fixed blocks of the DVSC controller at both actuator
+   inputs, and the plant seen behind them
+   (:meth:`~dvsc.models.dual_stage.DualStagePlant.with_input_blocks`): 20 dB notches on every
+   flexible mode (:func:`mode_notches`, at its aliased frequency; gain stabilisation of what moves
+   with temperature) and a leaky trapezoidal **integrator on the PZT channel** (:func:`pzt_integrator`).
+   The integrator is what lets one Kalman target express the dual-stage loop: with noise at both
+   inputs the target's return difference is ``|1 + L|^2 = 1 + (Q_v |P_v|^2 + Q_p |P_p|^2) / R``, so a
+   bare PZT (a static gain) only adds a constant below 0 dB, while a PZT behind an integrator adds a
+   ``-20 dB/decade`` branch that takes the crossover from the ``-40 dB/decade`` VCM branch (the
+   decoupled design's ``S = S_v S_p`` shape: VCM at low frequency, PZT at crossover);
+3. **target filter**: :func:`dual_target`, the Kalman filter of the two-input plant with noise at both
+   inputs, ``Q`` scaled so the target loop crosses 0 dB at the requested frequency
    (:func:`dvsc.pipeline.target.design_target`, method "crossover");
-3. **multi-input DVSC**: :func:`design_dual_dvsc`, qLTR with ``Qd = rho C_h'C_h``
-   and ``R = diag(1, pzt_weight)`` (:func:`dvsc.design.multi_hyperplane.multi_lqr_hyperplane`),
-   the boundary layer of each channel from the noise, ``phi_i = layer_sigmas
-   sigma_{S_i}`` (the analytic covariance of ``S`` in the implemented loop; issue
-   11's rule per channel), ``K_i``, ``gamma_i``, ``epsilon_i`` from eqs.
-   2.42-2.47 per channel; :func:`search_dual_dvsc` picks target crossover,
-   ``rho``, PZT weight and alphas on a grid by the least analytic 3-sigma PES
-   subject to the floors (module constant :data:`DEFAULT_FLOORS`: GM >= 6 dB,
-   PM >= 30 deg of the loop broken at the sensor, peak ``|S|`` <= 6 dB) and the
-   stroke (3-sigma of the PZT displacement at most ``stroke_fraction`` of the
-   stroke), on the nominal plant and then on every family member;
-4. **baseline**: :func:`dvsc.pipeline.dual_search.search_dual_baseline`, the decoupled PID+notch / integral
-   +notch structure (:mod:`dvsc.design.dual_baseline`) on a grid of crossover
-   pairs, chosen by the same criterion;
-5. **scores**: :func:`evaluate_dual_family` (every controller on every member,
-   :func:`dvsc.analysis.mimo.mimo_analysis`; mean and worst, the worst member named).
+4. **multi-input DVSC**: :func:`design_dual_dvsc`, qLTR with ``Qd = rho C_h'C_h`` and
+   ``R = diag(1, r_p)`` (:func:`dvsc.design.multi_hyperplane.multi_lqr_hyperplane`), the boundary
+   layer of each channel from the noise, ``phi_i = layer_sigmas sigma_{S_i}`` (the analytic
+   covariance of ``S`` in the implemented loop; issue 11's rule per channel), ``K_i``, ``gamma_i``,
+   ``epsilon_i`` from eqs. 2.42-2.47 per channel.
+
+**Units-invariant weights** (``weights="relative"``, the default): the PZT's process noise in the
+target and its input weight in the LQR are given relative to the VCM's in output terms, with
+``g_v, g_p`` the gains of the two channels of the design plant (its blocks included) to the head
+position at the target crossover (:func:`channel_gains`)::
+
+    Q = diag(1, pzt_noise (g_v / g_p)^2),     R = diag(1, pzt_weight (g_p / g_v)^2),
+
+so ``pzt_noise = pzt_weight = 1`` mean "a unit of head motion from either actuator counts the same",
+whatever the input units (A and V) and the actuators' gains. Through the PZT weight the VCM's
+share of the high-frequency loop is set: a cheap PZT (``pzt_weight`` ~ 0.1) lets the VCM path
+roll off before its flexible modes, which is what keeps the design stable with the margins on
+the temperature corners; the target (crossover, ``pzt_noise``) sets the recovered loop and so
+the PES.
+
+The grid searches over these are in :mod:`dvsc.pipeline.dual_search`, the stroke-limited simulation in
+:mod:`dvsc.pipeline.dual_sim`, the whole design of a file in :mod:`dvsc.pipeline.dual_design`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Sequence
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from .._format import num
 from .._result import Result
 from .._validate import as_positive
 from ..analysis.mimo import MimoAnalysis, dual_loop, mimo_analysis
 from ..analysis.pes import pes_analysis
-from ..design.blocks import discrete_block, notch
+from ..design.blocks import FixedBlock, discrete_block, notch
 from ..design.dual_baseline import aliased_hz
 from ..design.multi import solve_multi_constraints
 from ..design.multi_hyperplane import MultiHyperplaneDesign, multi_lqr_hyperplane
 from ..design.multi_implemented import MultiImplementedController, multi_implemented_controller
 from ..errors import InputError
+from ..lti.freqresp import freqresp
+from .dual_family import FAMILY_FIGURES, TEMPERATURES, DualFamily, dual_family, evaluate_dual_family
 from .family import MarginFloors
 from .plant import SampledPlant
 from .servo_parts import ServoSetup
 from .target import TargetDesign, design_target
 
-__all__ = ["mode_notches", "TEMPERATURES", "DEFAULT_FLOORS", "DEFAULT_STROKE_FRACTION", "DEFAULT_LAYER_SIGMAS", "dual_family",
-           "dual_target", "DualDvscDesign", "design_dual_dvsc", "DualFamily", "evaluate_dual_family", "FAMILY_FIGURES"]
+__all__ = ["mode_notches", "pzt_integrator", "dual_blocks", "channel_gains", "TEMPERATURES", "DEFAULT_FLOORS",
+           "DEFAULT_STROKE_FRACTION", "DEFAULT_LAYER_SIGMAS", "DEFAULT_NOTCH_DB", "DEFAULT_INTEGRATOR_HZ",
+           "WEIGHTS", "dual_family", "dual_target", "DualDvscDesign", "design_dual_dvsc", "DualFamily",
+           "evaluate_dual_family", "FAMILY_FIGURES"]
 
-#: Temperature corners: (name, factor on every mode frequency, factor on every damping) of both actuators.
-TEMPERATURES = (("cold", 1.03, 0.8), ("room", 1.0, 1.0), ("hot", 0.97, 1.25))
 #: Floors on the loop broken at the sensor and the ceiling on peak |S| (issue 11's documented defaults).
 DEFAULT_FLOORS = MarginFloors(gain_margin_db=6.0, phase_margin_deg=30.0, peak_sensitivity_db=6.0)
 #: Largest accepted 3-sigma PZT displacement as a fraction of the stroke (the limit is then reached in
@@ -64,46 +78,16 @@ DEFAULT_FLOORS = MarginFloors(gain_margin_db=6.0, phase_margin_deg=30.0, peak_se
 DEFAULT_STROKE_FRACTION = 0.5
 #: Boundary layer per channel in standard deviations of that sliding variable (issue 11's default)
 DEFAULT_LAYER_SIGMAS = 4.0
-
-
-def dual_family(plant: Any, *, temperatures: Sequence[tuple] = TEMPERATURES,
-                pzt_gains: Sequence[float] = (0.95, 1.0, 1.05)) -> tuple[tuple[str, Any], ...]:
-    """The family over temperature and PZT gain (product), as ``(name, DualStagePlant)`` pairs.
-
-    Parameters
-    ----------
-    plant : DualStagePlant
-        The nominal plant.
-    temperatures : sequence of (name, frequency factor, damping factor)
-    pzt_gains : sequence of float
-        Factors on the PZT gain.
-
-    Returns
-    -------
-    tuple of (str, DualStagePlant)
-        Names such as ``"hot, PZT +5%"``.
-
-    Raises
-    ------
-    InputError
-        Not a dual-stage plant; bad factors.
-
-    Examples
-    --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
-    >>> [n for n, _ in dual_family(example_dual_stage(), pzt_gains=(0.95, 1.05))][:2]
-    ['cold, PZT -5%', 'cold, PZT +5%']
-    """
-    if not hasattr(plant, "perturbed"):
-        raise InputError(f"plant must be a DualStagePlant; got {type(plant).__name__}")
-    out = []
-    for tname, f, z in temperatures:
-        for g in pzt_gains:
-            gv = as_positive(g, "pzt_gains")
-            tag = "nominal" if gv == 1.0 else f"{(gv - 1) * 100:+.0f}%"
-            member = plant.perturbed(vcm={"frequency": f, "damping": z}, pzt={"frequency": f, "damping": z, "gain": gv})
-            out.append((f"{tname}, PZT {tag}", member))
-    return tuple(out)
+#: Depth of the mode notches of :func:`dual_blocks` (dB): with it the temperature corners keep the
+#: margins; 10 dB and 30 dB gave the same PES and margins on the example to 0.1 dB, none lost ~2 dB of GM
+DEFAULT_NOTCH_DB = 20.0
+#: Corner of the PZT channel's leaky integrator (Hz): low enough to act as an integrator from a tenth of
+#: the crossover up (the PES of the example changed by < 0.01 % of track between 50 and 150 Hz), high
+#: enough to stay distinct from the VCM's rigid-body poles at z = 1 (one output cannot observe two
+#: independent modes at one eigenvalue)
+DEFAULT_INTEGRATOR_HZ = 50.0
+#: How the PZT's noise and input weight are given (module docstring).
+WEIGHTS = ("relative", "absolute")
 
 
 def mode_notches(plant: Any, *, depth_db: float = 20.0, width_fraction: float = 0.3,
@@ -155,30 +139,163 @@ def mode_notches(plant: Any, *, depth_db: float = 20.0, width_fraction: float = 
                                        *notches(plant.pzt))
 
 
+def pzt_integrator(ts: float, corner_hz: float = DEFAULT_INTEGRATOR_HZ, *, name: str = "PZT integrator") -> FixedBlock:
+    """A leaky trapezoidal integrator ``(z + 1) / (2 (z - a))``, ``a = exp(-2 pi corner_hz ts)`` (module docstring).
+
+    Its zero at ``z = -1`` takes the place of the Nyquist zero of :func:`mode_notches` (the PZT's main
+    mode aliases near Nyquist); its realisation has feedthrough ``1/2``, so a back-calculated
+    command limit can act through it (:mod:`dvsc.pipeline.dual_sim`). The pole stays inside the unit
+    circle: the trapezoid's feedthrough and a pole at ``z = 1`` beside the VCM's rigid body would make
+    a mode at ``z = 1`` that one measured output cannot observe.
+
+    Parameters
+    ----------
+    ts : float
+        Sample time (s).
+    corner_hz : float
+        Where the integral action stops (Hz, > 0, below Nyquist).
+    name : str
+
+    Returns
+    -------
+    FixedBlock
+
+    Raises
+    ------
+    InputError
+        A non-positive ``ts`` or a corner at or above Nyquist.
+
+    Examples
+    --------
+    >>> b = pzt_integrator(25e-6, 50.0)
+    >>> round(float(abs(b.freqresp([2 * np.pi * 2000.0])[0])), 3), b.D.tolist()
+    (3.168, [[0.5]])
+    """
+    step, fc = as_positive(ts, "ts"), as_positive(corner_hz, "corner_hz")
+    if fc >= 0.5 / step:
+        raise InputError(f"corner_hz = {fc:g} must be below the Nyquist frequency {0.5 / step:g} Hz")
+    a = math.exp(-2 * math.pi * fc * step)
+    # x(k+1) = a x + v,  u = (1 + a)/2 x + v/2:  u/v = (z + 1) / (2 (z - a))
+    return FixedBlock(np.array([[a]]), np.array([[1.0]]), np.array([[0.5 * (1 + a)]]), np.array([[0.5]]), step,
+                      np.array([0.5, 0.5]), np.array([1.0, -a]), "discrete", str(name),
+                      {"corner_hz": fc, "pole": a})
+
+
+def dual_blocks(plant: Any, *, notch_depth_db: float | None = DEFAULT_NOTCH_DB,
+                integrator_hz: float | None = DEFAULT_INTEGRATOR_HZ) -> tuple[tuple, tuple]:
+    """The DVSC controller's fixed blocks at both actuator inputs (module docstring, step 2).
+
+    Parameters
+    ----------
+    plant : DualStagePlant
+        The bare plant.
+    notch_depth_db : float, optional
+        Depth of :func:`mode_notches` (None: no notches, and the Nyquist zero only without an integrator).
+    integrator_hz : float, optional
+        Corner of :func:`pzt_integrator` on the PZT channel (None: no integrator).
+
+    Returns
+    -------
+    (tuple of FixedBlock, tuple of FixedBlock)
+        VCM blocks, PZT blocks (in :meth:`~dvsc.models.dual_stage.DualStagePlant.with_input_blocks` order:
+        the first block is next to the actuator).
+
+    Raises
+    ------
+    InputError
+        Bad depth or corner.
+
+    Examples
+    --------
+    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> v, p = dual_blocks(example_dual_stage())
+    >>> len(v), [b.name for b in p]
+    (6, ['PZT integrator', 'notch 9000 Hz', 'notch 6000 Hz'])
+    """
+    if notch_depth_db is None:
+        vb: tuple = ()
+        pb: tuple = () if integrator_hz is not None else (discrete_block(([0.5, 0.5], [1.0, 0.0]), plant.ts,
+                                                                          name="Nyquist zero"),)
+    else:
+        vb, pb = mode_notches(plant, depth_db=notch_depth_db)
+        if integrator_hz is not None:
+            pb = pb[1:]  # the trapezoid's zero at -1 replaces the Nyquist zero
+    if integrator_hz is not None:
+        pb = (pzt_integrator(plant.ts, integrator_hz),) + tuple(pb)
+    return tuple(vb), tuple(pb)
+
+
+def channel_gains(plant: Any, f_hz: float) -> tuple[float, float]:
+    """``(g_vcm, g_pzt)``: the gains from each input of ``plant`` (its input blocks included) to the head position.
+
+    Parameters
+    ----------
+    plant : DualStagePlant
+    f_hz : float
+        Frequency (Hz, > 0).
+
+    Returns
+    -------
+    (float, float)
+        Output units per input unit.
+
+    Raises
+    ------
+    InputError
+        A non-positive frequency, or a channel with no gain there.
+
+    Examples
+    --------
+    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> gv, gp = channel_gains(example_dual_stage(), 100.0)
+    >>> round(gp, 4), gv > 1000  # the PZT's static gain; the VCM's rigid body 1e9 / (2 pi 100)^2
+    (0.02, True)
+    """
+    f = as_positive(f_hz, "f_hz")
+    P = freqresp(plant.A, plant.B, plant.head, np.zeros((1, 2)), np.array([2 * math.pi * f]), dt=plant.ts)[0, 0]
+    g = np.abs(P)
+    if not np.all(g > 0) or not np.all(np.isfinite(g)):
+        raise InputError(f"a channel of the plant has no finite nonzero gain at {f:g} Hz: {g.tolist()}")
+    return float(g[0]), float(g[1])
+
+
+def _weights(weights: str) -> str:
+    if weights not in WEIGHTS:
+        raise InputError(f"weights must be one of {', '.join(WEIGHTS)}; got {weights!r}")
+    return weights
+
+
 def _view(plant: Any) -> SampledPlant:
     """The two-input design model with the head position as its one output (for the target filter)."""
     return SampledPlant(plant.A, plant.B, plant.head, np.zeros((1, 2)), plant.ts, output_unit=plant.output_unit)
 
 
-def dual_target(plant: Any, *, crossover_hz: float, pzt_noise: float = 1.0, omega: Any = None) -> TargetDesign:
+def dual_target(plant: Any, *, crossover_hz: float, pzt_noise: float = 1.0,
+                weights: Literal["relative", "absolute"] = "relative", omega: Any = None) -> TargetDesign:
     """Target filter of the two-input plant: Kalman filter with noise at both inputs, scaled to a crossover.
 
     Parameters
     ----------
     plant : DualStagePlant
+        The design plant (with its controller blocks, :func:`dual_blocks`).
     crossover_hz : float
         Where the target loop ``C_h Phi H`` crosses 0 dB.
     pzt_noise : float
-        Process noise at the PZT input relative to the VCM's (> 0).
+        Process noise at the PZT input relative to the VCM's (> 0): in output terms at the crossover
+        (``weights="relative"``, module docstring) or as the ratio of the two input variances.
+    weights : {"relative", "absolute"}
     omega : array_like, optional
         Analysis grid (rad/s).
 
     Returns
     -------
     TargetDesign
+        ``Q`` is the scaled ``diag(1, q_p)``.
 
     Raises
     ------
+    InputError
+        Bad values.
     InfeasibleError
         No scale reaches the crossover.
 
@@ -190,18 +307,28 @@ def dual_target(plant: Any, *, crossover_hz: float, pzt_noise: float = 1.0, omeg
     (2000.0, (22, 1))
     """
     fc = as_positive(crossover_hz, "crossover_hz")
-    return design_target(_view(plant), method="crossover", G="input", Q=[1.0, as_positive(pzt_noise, "pzt_noise")],
-                         R=1.0, crossover=2 * math.pi * fc, omega=omega)
+    q = as_positive(pzt_noise, "pzt_noise")
+    if _weights(weights) == "relative":
+        gv, gp = channel_gains(plant, fc)
+        q *= (gv / gp) ** 2
+    return design_target(_view(plant), method="crossover", G="input", Q=[1.0, q], R=1.0, crossover=2 * math.pi * fc,
+                         omega=omega)
 
 
 @dataclass(frozen=True, repr=False)
 class DualDvscDesign(Result):
-    """A multi-input DVSC design for a dual-stage plant (module docstring, step 3).
+    """A multi-input DVSC design for a dual-stage plant (module docstring, step 4).
 
     Attributes
     ----------
     alphas : (2,) ndarray
-    rho, pzt_weight, target_crossover_hz : float
+        Achieved preset eigenvalues (VCM channel, PZT channel).
+    rho, pzt_weight : float
+        As given (``pzt_weight`` relative or absolute, ``weights``).
+    R : (2,) ndarray
+        The LQR input weight used (absolute).
+    weights : str
+    target_crossover_hz : float or None
     layer_sigmas : float
     sigma_S : (2,) ndarray
         Standard deviation of each sliding variable in the implemented loop (from the models).
@@ -234,6 +361,8 @@ class DualDvscDesign(Result):
     alphas: np.ndarray
     rho: float
     pzt_weight: float
+    R: np.ndarray
+    weights: str
     target_crossover_hz: float | None
     layer_sigmas: float
     sigma_S: np.ndarray
@@ -252,15 +381,28 @@ def _sigma_S(loop: Any) -> np.ndarray:
     return np.array(out)
 
 
+def _input_weight(plant: Any, target: TargetDesign, pzt_weight: float, weights: str) -> np.ndarray:
+    r = as_positive(pzt_weight, "pzt_weight")
+    if _weights(weights) == "relative":
+        w = target.requested_crossover if target.requested_crossover is not None else target.crossover
+        if w is None:
+            raise InputError("weights='relative' needs the target's crossover (a target made with a crossover)")
+        gv, gp = channel_gains(plant, w / (2 * math.pi))
+        r *= (gp / gv) ** 2
+    return np.array([1.0, r])
+
+
 def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alphas: Any = (-0.5, -0.6),
-                     rho: float = 1e6, pzt_weight: float = 1.0, layer_sigmas: float = DEFAULT_LAYER_SIGMAS,
-                     phi: Any = None, switching: str = "sat", directions: Any = "auto",
-                     evaluate_on: Any = None, name: str = "dual-stage DVSC") -> DualDvscDesign:
-    """The multi-input qLTR DVSC design (module docstring, step 3) with its nominal analysis.
+                     rho: float = 1e6, pzt_weight: float = 1.0, weights: Literal["relative", "absolute"] = "relative",
+                     layer_sigmas: float = DEFAULT_LAYER_SIGMAS, phi: Any = None, switching: str = "sat",
+                     directions: Any = "auto", metric: str = "reachability", evaluate_on: Any = None,
+                     spectrum: bool = False, name: str = "dual-stage DVSC") -> DualDvscDesign:
+    """The multi-input qLTR DVSC design (module docstring, step 4) with its nominal analysis.
 
     Parameters
     ----------
     plant : DualStagePlant
+        The design plant (with the controller's blocks, :func:`dual_blocks`).
     target : TargetDesign
         :func:`dual_target`.
     setup : ServoSetup
@@ -270,15 +412,20 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     rho : float
         ``Qd = rho C_h'C_h``.
     pzt_weight : float
-        ``R = diag(1, pzt_weight)``.
+        The PZT's input weight (module docstring; ``R = diag(1, r_p)``).
+    weights : {"relative", "absolute"}
     layer_sigmas : float
         ``phi_i = layer_sigmas sigma_{S_i}`` (unless ``phi`` is given).
     phi : float or (2,) array_like, optional
     switching : {"sat", "sgn", "unit"}
     directions : "auto", "optimal" or (2, 2) array_like
+    metric : {"reachability", "given"}
+        Of the nearest-weight problem (:func:`~dvsc.design.multi_weight.multi_nearest_weight`).
     evaluate_on : DualStagePlant, optional
         The plant the boundary layers and the analysis are computed on (default ``plant``): the full plant
         when ``plant`` is a reduced design model (:meth:`~dvsc.models.dual_stage.DualStagePlant.reduced`).
+    spectrum : bool
+        Keep the PES spectrum in ``analysis.pes``.
     name : str
 
     Returns
@@ -301,8 +448,9 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     True
     """
     A, B, Ch = plant.A, plant.B, plant.head
-    hd = multi_lqr_hyperplane(A, B, as_positive(rho, "rho") * Ch.T @ Ch, alphas, R=[1.0, as_positive(pzt_weight,
-                              "pzt_weight")], directions=directions, dt=plant.ts)
+    R = _input_weight(plant, target, pzt_weight, weights)
+    hd = multi_lqr_hyperplane(A, B, as_positive(rho, "rho") * Ch.T @ Ch, alphas, R=R, directions=directions,
+                              metric=metric, dt=plant.ts)
     al = hd.alphas
     ls = as_positive(layer_sigmas, "layer_sigmas")
     trial = solve_multi_constraints(alpha=al, dt=plant.ts, phi=1.0)
@@ -312,124 +460,13 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     loop = dual_loop(ev, k1, disturbances=setup.disturbances)
     sig = _sigma_S(loop) if loop.stable else np.full(2, math.nan)
     if phi is None:
-        if not loop.stable:
-            ph = trial.phi
-        else:
-            ph = ls * sig
+        ph = ls * sig if loop.stable else trial.phi
     else:
         ph = phi
     params = solve_multi_constraints(alpha=al, dt=plant.ts, phi=np.broadcast_to(np.asarray(ph, float), (2,)).copy())
     k = multi_implemented_controller((A, B, Ch), hd.G, K=params.K, phi=params.phi, H=target.H, ts=plant.ts,
                                      switching=switching, names=("vcm", "pzt"), name=name)
-    an = mimo_analysis(dual_loop(ev, k, disturbances=setup.disturbances), name=name, track_pitch=setup.track_pitch)
+    an = mimo_analysis(dual_loop(ev, k, disturbances=setup.disturbances), name=name, track_pitch=setup.track_pitch,
+                       output=setup.output, combine=setup.combine, spectrum=spectrum)
     tc = None if target.crossover is None else target.crossover / (2 * math.pi)
-    return DualDvscDesign(al, float(rho), float(pzt_weight), tc, ls, sig, params, an, hd, k, target, plant)
-
-
-#: Per-member figures summarised over the family (and whether larger is worse).
-FAMILY_FIGURES = {"three_sigma_percent": True, "three_sigma": True, "vcm_crossover_hz": False,
-                  "pzt_crossover_hz": False, "crossover_hz": False, "pm_deg": False, "gm_db": False,
-                  "peak_sensitivity_db": True, "peak_input_sensitivity_db": True, "stroke_fraction": True}
-
-
-@dataclass(frozen=True, repr=False)
-class DualFamily(Result):
-    """Every controller on every member: analyses, mean and worst per figure, the worst member.
-
-    Attributes
-    ----------
-    controllers, members : tuple of str
-    rows : dict
-        Controller -> tuple of :class:`~dvsc.analysis.mimo.MimoAnalysis` (members in order).
-    mean, worst : dict
-        Controller -> figure -> mean over the stable members / ``{"value", "member"}``.
-    worst_member : dict
-        Controller -> (name, why).
-    n_stable : dict
-
-    Examples
-    --------
-    >>> a = MimoAnalysis("B", "hot", True, None, 0.9, three_sigma=0.1, three_sigma_percent=5.0)
-    >>> f = evaluate_dual_family((), {}, ServoSetup(), rows={"B": (a,)})
-    >>> f.mean["B"]["three_sigma_percent"], f.worst_member["B"][0]
-    (5.0, 'hot')
-    """
-
-    _plot_kind: ClassVar[str | None] = None
-
-    controllers: tuple
-    members: tuple
-    rows: dict = field(metadata={"json": False})
-    mean: dict
-    worst: dict
-    worst_member: dict
-    n_stable: dict
-
-    def to_dict(self) -> dict:
-        d = super().to_dict()
-        d["rows"] = {c: [r.to_dict() for r in rs] for c, rs in self.rows.items()}
-        return d
-
-
-def evaluate_dual_family(members: Sequence[tuple], controllers: dict, setup: ServoSetup, *,
-                         rows: dict | None = None) -> DualFamily:
-    """Every controller on every member (:func:`~dvsc.analysis.mimo.mimo_analysis`), mean and worst.
-
-    Parameters
-    ----------
-    members : sequence of (name, DualStagePlant)
-    controllers : dict
-        Name -> MultiImplementedController or DualBaseline (the nominal designs).
-    setup : ServoSetup
-    rows : dict, optional
-        Precomputed analyses (name -> tuple of MimoAnalysis) instead of computing them.
-
-    Returns
-    -------
-    DualFamily
-
-    Raises
-    ------
-    InputError
-        Repeated member names.
-
-    Examples
-    --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
-    >>> from dvsc.design.dual_baseline import tune_dual_baseline
-    >>> from dvsc.models.disturbances import sensor_noise
-    >>> p = example_dual_stage()
-    >>> b = tune_dual_baseline(p, vcm_crossover_hz=800.0, pzt_crossover_hz=2500.0)
-    >>> f = evaluate_dual_family(dual_family(p, temperatures=[("room", 1.0, 1.0)], pzt_gains=[0.95, 1.05]),
-    ...                          {"baseline": b}, ServoSetup(disturbances=(sensor_noise(1e-3),), track_pitch=0.1))
-    >>> f.members, f.n_stable["baseline"]
-    (('room, PZT -5%', 'room, PZT +5%'), 2)
-    """
-    names = [n for n, _ in members]
-    if len(set(names)) != len(names):
-        raise InputError(f"member names must be unique; got {names}")
-    if rows is None:
-        rows = {c: tuple(mimo_analysis(dual_loop(mp, k, disturbances=setup.disturbances), name=c, member=mn,
-                                       track_pitch=setup.track_pitch) for mn, mp in members)
-                for c, k in controllers.items()}
-    mean, worst, wm, ns = {}, {}, {}, {}
-    for c, rs in rows.items():
-        mean[c], worst[c] = {}, {}
-        for key, high in FAMILY_FIGURES.items():
-            vals = [(getattr(r, key), r.member) for r in rs if r.stable and getattr(r, key) is not None
-                    and math.isfinite(getattr(r, key))]
-            if not vals:
-                continue
-            mean[c][key] = float(np.mean([v for v, _ in vals]))
-            v, m = (max(vals) if high else min(vals)) if key != "gm_db" else min(vals, key=lambda t: abs(t[0]))
-            worst[c][key] = {"value": float(v), "member": m}
-        ns[c] = sum(r.stable for r in rs)
-        bad = [r for r in rs if not r.stable]
-        if bad:
-            b = max(bad, key=lambda r: r.spectral_radius)
-            wm[c] = (b.member, f"closed loop UNSTABLE ({b.unstable_reason})")
-        elif rs:
-            b = max(rs, key=lambda r: r.three_sigma)
-            wm[c] = (b.member, f"largest 3-sigma PES {num(b.three_sigma)}")
-    mnames = tuple(names) if names else tuple(r.member for r in next(iter(rows.values()), ()))
-    return DualFamily(tuple(rows), mnames, dict(rows), mean, worst, wm, ns)
+    return DualDvscDesign(al, float(rho), float(pzt_weight), R, weights, tc, ls, sig, params, an, hd, k, target, plant)

@@ -1,18 +1,29 @@
 """Grid searches of the dual-stage controllers (issue 17): least 3-sigma PES under floors and the stroke.
 
-:func:`search_dual_dvsc` (multi-input qLTR DVSC: target crossover, ``rho``, PZT input weight, alphas;
-optionally behind fixed notches, :func:`dvsc.pipeline.dual.mode_notches`) and
-:func:`search_dual_baseline` (the decoupled PID+notch structure: a grid of crossover pairs) score
-every grid point on the nominal plant (:func:`feasibility`: stable, GM and PM of the loop broken at
-the sensor above the floors, peak ``|S|`` below its ceiling, 3-sigma PZT displacement at most
-``stroke_fraction`` of the stroke), then take the best ones in order until one passes on every family
-member; the reason a better point failed on the family is kept (``family_reason``).
+:func:`search_dual_dvsc` (multi-input qLTR DVSC behind the controller blocks of
+:func:`dvsc.pipeline.dual.dual_blocks`: target crossover, the PZT's target noise, ``rho``, the PZT's
+input weight, alphas) and :func:`search_dual_baseline` (the decoupled PID+notch structure: a grid of
+crossover pairs) score every grid point on the nominal plant (:func:`feasibility`: stable, GM and
+PM of the loop broken at the sensor above the floors, peak ``|S|`` below its ceiling, 3-sigma PZT
+displacement at most ``stroke_fraction`` of the stroke), then take the feasible points in order of
+nominal 3-sigma PES until one passes on every family member.
+
+When none does, the choice is relaxed in two documented steps (``relax=True``), each said in
+:attr:`DualSearch.notes` and :attr:`DualSearch.level`:
+
+1. ``"family"``: the floors and the stroke on the nominal plant and on every member;
+2. ``"family-stable"``: the floors on the nominal plant, stability on every member;
+3. ``"nominal"``: the floors on the nominal plant alone.
+
+The reason the best nominal point failed on the family is kept (``family_reason``), and the
+analyses of the chosen point on every member are returned (``family_rows``), so the family is not
+analysed twice.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Sequence
+from typing import Any, Callable, ClassVar, Sequence
 
 import numpy as np
 
@@ -21,11 +32,15 @@ from .._result import Result
 from ..analysis.mimo import MimoAnalysis, dual_loop, mimo_analysis
 from ..design.dual_baseline import DualBaseline, tune_dual_baseline
 from ..errors import DesignError, DvscError
-from .dual import DEFAULT_FLOORS, DEFAULT_STROKE_FRACTION, design_dual_dvsc, dual_target, mode_notches
+from .dual import (DEFAULT_FLOORS, DEFAULT_INTEGRATOR_HZ, DEFAULT_LAYER_SIGMAS, DEFAULT_NOTCH_DB,
+                   DEFAULT_STROKE_FRACTION, design_dual_dvsc, dual_blocks, dual_target)
 from .family import MarginFloors
 from .servo_parts import ServoSetup
 
-__all__ = ["feasibility", "DualSearch", "search_dual_dvsc", "search_dual_baseline"]
+__all__ = ["feasibility", "DualSearch", "search_dual_dvsc", "search_dual_baseline", "LEVELS"]
+
+#: The levels of the choice (module docstring), strictest first.
+LEVELS = ("family", "family-stable", "nominal")
 
 
 def feasibility(a: MimoAnalysis, floors: MarginFloors = DEFAULT_FLOORS,
@@ -77,12 +92,22 @@ class DualSearch(Result):
     Attributes
     ----------
     best : object
-        The chosen :class:`DualDvscDesign` or :class:`~dvsc.design.dual_baseline.DualBaseline` (not in ``to_dict``).
+        The chosen :class:`~dvsc.pipeline.dual.DualDvscDesign` or
+        :class:`~dvsc.design.dual_baseline.DualBaseline` (not in ``to_dict``).
     best_analysis : MimoAnalysis
+        On the nominal plant.
     points : tuple of dict
         Every grid point: its parameters, nominal 3-sigma PES (%), whether feasible and why not.
     family_reason : str or None
         Why better grid points were rejected on the family (the first limiting member), if any.
+    level : str
+        How the choice was made (:data:`LEVELS`).
+    notes : tuple of str
+        What could not be met, in words.
+    family_rows : tuple of MimoAnalysis
+        The chosen point on every member (members in order; empty without members or at "nominal").
+    best_point : dict or None
+        The chosen grid point (its entry of ``points``).
 
     Examples
     --------
@@ -96,6 +121,10 @@ class DualSearch(Result):
     best_analysis: Any
     points: tuple
     family_reason: str | None = None
+    level: str = "family"
+    notes: tuple = ()
+    family_rows: tuple = field(default=(), repr=False, metadata={"json": False})
+    best_point: dict | None = None
 
     @property
     def n_feasible(self) -> int:
@@ -103,52 +132,89 @@ class DualSearch(Result):
         return sum(bool(p["feasible"]) for p in self.points)
 
 
-def _family_ok(members: Sequence[tuple], ctrl: Any, setup: ServoSetup, floors: MarginFloors,
-               stroke_fraction: float | None) -> str | None:
+def _members_rows(obj: Any, ctrl: Any, members: Sequence[tuple], setup: ServoSetup, floors: MarginFloors,
+                  stroke_fraction: float | None, cache: dict) -> tuple[str | None, tuple]:
+    rows = []
     for mname, mp in members:
-        a = mimo_analysis(dual_loop(mp, ctrl, disturbances=setup.disturbances), member=mname,
-                          track_pitch=setup.track_pitch)
+        key = (id(obj), mname)
+        if key not in cache:
+            cache[key] = mimo_analysis(dual_loop(mp, ctrl, disturbances=setup.disturbances), name=getattr(
+                ctrl, "name", "controller"), member=mname, track_pitch=setup.track_pitch, output=setup.output,
+                combine=setup.combine)
+        a = cache[key]
+        rows.append(a)
         why = feasibility(a, floors, stroke_fraction)
         if why is not None:
-            return why
-    return None
+            return why, tuple(rows)
+    return None, tuple(rows)
 
 
-def _choose(cands: list, members: Sequence[tuple], setup: ServoSetup, floors: MarginFloors,
-            stroke_fraction: float | None, ctrl_of: Any) -> tuple[Any, str | None]:
-    fam_reason = None
-    for score, obj in sorted(cands, key=lambda t: t[0]):
-        why = _family_ok(members, ctrl_of(obj), setup, floors, stroke_fraction) if members else None
-        if why is None:
-            return obj, fam_reason
-        fam_reason = fam_reason or why
-    return None, fam_reason
+def _finish(pts: list, cands: list, members: Sequence[tuple], setup: ServoSetup, floors: MarginFloors,
+            stroke_fraction: float | None, ctrl_of: Callable, what: str, relax: bool) -> DualSearch:
+    if not cands:
+        reasons = [p["reason"] for p in pts if p.get("reason")]
+        raise DesignError(f"no {what} grid point meets the floors on the nominal plant"
+                          + (f" (e.g. {reasons[0]})" if reasons else ""))
+    ranked = sorted(cands, key=lambda t: t[0])
+    order = [obj for _, obj, _ in ranked]
+    point = {id(obj): pt for _, obj, pt in ranked}
+    if not members:
+        return DualSearch(order[0], order[0].analysis, tuple(pts), None, "nominal",
+                          ("no family given: chosen on the nominal plant",), (), point[id(order[0])])
+    cache: dict = {}
+    levels = [("family", floors, stroke_fraction), ("family-stable", MarginFloors(), None)]
+    first = None
+    notes: list[str] = []
+    for level, fl, sf in levels[:2 if relax else 1]:
+        for obj in order:
+            why, rows = _members_rows(obj, ctrl_of(obj), members, setup, fl, sf, cache)
+            if why is None:
+                if level != "family":
+                    notes.append(f"{what}: no grid point meets the floors on every member ({first}); chosen "
+                                 "among those stable on every member (floors on the nominal plant only)")
+                return DualSearch(obj, obj.analysis, tuple(pts), first, level, tuple(notes), rows, point[id(obj)])
+            first = first or why
+    if not relax:
+        raise DesignError(f"no {what} grid point meets the floors on every family member: {first}")
+    notes.append(f"{what}: no grid point is stable on every member ({first}); chosen on the nominal plant alone")
+    return DualSearch(order[0], order[0].analysis, tuple(pts), first, "nominal", tuple(notes), (), point[id(order[0])])
 
 
-def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[float] = (1500.0, 2000.0, 2500.0),
-                     rhos: Sequence[float] = (1e4, 1e6, 1e8), pzt_weights: Sequence[float] = (1.0, 100.0),
-                     alphas: Sequence[Sequence[float]] = ((-0.5, -0.6), (-0.8, -0.7)),
+def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[float] = (2000.0, 2500.0, 3000.0),
+                     pzt_noises: Sequence[float] = (1.0,), rhos: Sequence[float] = (1e6,),
+                     pzt_weights: Sequence[float] = (0.1,), alphas: Sequence[Sequence[float]] = ((-0.5, -0.6),),
                      members: Sequence[tuple] = (), floors: MarginFloors = DEFAULT_FLOORS,
-                     stroke_fraction: float | None = DEFAULT_STROKE_FRACTION, notch_depth_db: float | None = None,
+                     stroke_fraction: float | None = DEFAULT_STROKE_FRACTION,
+                     notch_depth_db: float | None = DEFAULT_NOTCH_DB,
+                     integrator_hz: float | None = DEFAULT_INTEGRATOR_HZ, weights: str = "relative",
+                     layer_sigmas: float = DEFAULT_LAYER_SIGMAS, switching: str = "sat", relax: bool = False,
                      progress: Any = None) -> DualSearch:
     """The multi-input DVSC of least nominal 3-sigma PES that meets the floors on the nominal plant and every member.
 
-    With ``notch_depth_db`` the DVSC is designed and scored behind :func:`mode_notches` (fixed blocks of
-    the controller at both actuator inputs; the members get the same blocks); ``best.plant`` is then
-    the blocked nominal plant.
+    The DVSC is designed and scored behind :func:`~dvsc.pipeline.dual.dual_blocks` (fixed blocks of
+    the controller at both actuator inputs; the members get the same blocks); ``best.plant`` is the
+    blocked nominal plant.
 
     Parameters
     ----------
     plant : DualStagePlant
+        The bare nominal plant.
     setup : ServoSetup
-    crossovers_hz, rhos, pzt_weights, alphas : sequences
-        The grid (:func:`dual_target`, :func:`design_dual_dvsc`).
+    crossovers_hz, pzt_noises : sequences of float
+        Target crossover and the PZT's relative process noise (:func:`~dvsc.pipeline.dual.dual_target`).
+    rhos, pzt_weights, alphas : sequences
+        The hyperplane grid (:func:`~dvsc.pipeline.dual.design_dual_dvsc`).
     members : sequence of (name, DualStagePlant)
-        The family (:func:`dual_family`).
+        The family (:func:`~dvsc.pipeline.dual_family.dual_family`), bare.
     floors : MarginFloors
     stroke_fraction : float, optional
-    notch_depth_db : float, optional
-        Depth of :func:`mode_notches` (None: no blocks).
+    notch_depth_db, integrator_hz : float, optional
+        The controller blocks (None: without).
+    weights : {"relative", "absolute"}
+    layer_sigmas : float
+    switching : {"sat", "sgn", "unit"}
+    relax : bool
+        Relax the choice as the module docstring says instead of raising.
     progress : callable, optional
         Called with a short text per target.
 
@@ -159,7 +225,7 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
     Raises
     ------
     DesignError
-        No grid point passes (the message names the best point's reason).
+        No grid point passes on the nominal plant; without ``relax``, none on every member.
 
     Examples
     --------
@@ -167,51 +233,41 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
     >>> p = example_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
-    >>> r = search_dual_dvsc(p, s, crossovers_hz=[2000.0], rhos=[1e6], pzt_weights=[1.0], alphas=[(-0.5, -0.6)])
-    >>> r.n_feasible, r.best.rho
-    (1, 1000000.0)
+    >>> r = search_dual_dvsc(p, s, crossovers_hz=[2500.0])
+    >>> r.n_feasible, r.best.rho, r.level
+    (1, 1000000.0, 'nominal')
     """
     say = progress or (lambda s: None)
-    if notch_depth_db is not None:
-        blocks = mode_notches(plant, depth_db=notch_depth_db)
+    blocks = dual_blocks(plant, notch_depth_db=notch_depth_db, integrator_hz=integrator_hz)
+    if any(blocks):
         plant = plant.with_input_blocks(*blocks)
         members = tuple((n, mp.with_input_blocks(*blocks)) for n, mp in members)
     pts, cands = [], []
     for fc in crossovers_hz:
-        say(f"target crossover {num(fc)} Hz")
-        try:
-            tg = dual_target(plant, crossover_hz=fc)
-        except DvscError as exc:
-            pts.append({"crossover_hz": fc, "feasible": False, "reason": f"target: {exc}"})
-            continue
-        for al in alphas:
-            for rho in rhos:
-                for rp in pzt_weights:
-                    pt = {"crossover_hz": float(fc), "alphas": [float(a) for a in al], "rho": float(rho),
-                          "pzt_weight": float(rp)}
-                    try:
-                        d = design_dual_dvsc(plant, tg, setup=setup, alphas=al, rho=rho, pzt_weight=rp)
-                    except (DvscError, np.linalg.LinAlgError) as exc:
-                        pts.append({**pt, "feasible": False, "reason": str(exc).splitlines()[0][:200]})
-                        continue
-                    why = feasibility(d.analysis, floors, stroke_fraction)
-                    pts.append({**pt, "pes_percent": d.analysis.three_sigma_percent, "feasible": why is None,
-                                "reason": why})
-                    if why is None:
-                        cands.append((d.analysis.three_sigma, d))
-    return _finish(pts, cands, members, setup, floors, stroke_fraction, lambda d: d.controller, "DVSC")
-
-
-def _finish(pts: list, cands: list, members: Sequence[tuple], setup: ServoSetup, floors: MarginFloors,
-            stroke_fraction: float | None, ctrl_of: Any, what: str) -> DualSearch:
-    if not cands:
-        reasons = [p["reason"] for p in pts if p.get("reason")]
-        raise DesignError(f"no {what} grid point meets the floors on the nominal plant"
-                          + (f" (e.g. {reasons[0]})" if reasons else ""))
-    best, fam = _choose(cands, members, setup, floors, stroke_fraction, ctrl_of)
-    if best is None:
-        raise DesignError(f"no {what} grid point meets the floors on every family member: {fam}")
-    return DualSearch(best, best.analysis, tuple(pts), fam)
+        for qn in pzt_noises:
+            say(f"target crossover {num(fc)} Hz, PZT noise {num(qn)}")
+            head = {"crossover_hz": float(fc), "pzt_noise": float(qn)}
+            try:
+                tg = dual_target(plant, crossover_hz=fc, pzt_noise=qn, weights=weights)
+            except (DvscError, np.linalg.LinAlgError) as exc:
+                pts.append({**head, "feasible": False, "reason": f"target: {str(exc).splitlines()[0][:200]}"})
+                continue
+            for al in alphas:
+                for rho in rhos:
+                    for rp in pzt_weights:
+                        pt = {**head, "alphas": [float(a) for a in al], "rho": float(rho), "pzt_weight": float(rp)}
+                        try:
+                            d = design_dual_dvsc(plant, tg, setup=setup, alphas=al, rho=rho, pzt_weight=rp,
+                                                 weights=weights, layer_sigmas=layer_sigmas, switching=switching)
+                        except (DvscError, np.linalg.LinAlgError) as exc:
+                            pts.append({**pt, "feasible": False, "reason": str(exc).splitlines()[0][:200]})
+                            continue
+                        why = feasibility(d.analysis, floors, stroke_fraction)
+                        pts.append({**pt, "pes_percent": d.analysis.three_sigma_percent, "stable": d.analysis.stable,
+                                    "feasible": why is None, "reason": why})
+                        if why is None:
+                            cands.append((d.analysis.three_sigma, d, pts[-1]))
+    return _finish(pts, cands, members, setup, floors, stroke_fraction, lambda d: d.controller, "DVSC", relax)
 
 
 @dataclass(frozen=True, repr=False)
@@ -221,10 +277,11 @@ class _Baseline:
 
 
 def search_dual_baseline(plant: Any, setup: ServoSetup, *, vcm_crossovers_hz: Sequence[float] | None = None,
-                         pzt_crossovers_hz: Sequence[float] | None = None, members: Sequence[tuple] = (),
+                         pzt_crossovers_hz: Sequence[float] | None = None, vcm_phase_margin_deg: float = 40.0,
+                         notch_margin_db: float | None = None, members: Sequence[tuple] = (),
                          floors: MarginFloors = DEFAULT_FLOORS,
-                         stroke_fraction: float | None = DEFAULT_STROKE_FRACTION) -> DualSearch:
-    """The decoupled baseline of least nominal 3-sigma PES on a grid of crossover pairs (module docstring, step 4).
+                         stroke_fraction: float | None = DEFAULT_STROKE_FRACTION, relax: bool = False) -> DualSearch:
+    """The decoupled baseline of least nominal 3-sigma PES on a grid of crossover pairs (module docstring).
 
     Parameters
     ----------
@@ -233,7 +290,11 @@ def search_dual_baseline(plant: Any, setup: ServoSetup, *, vcm_crossovers_hz: Se
     vcm_crossovers_hz, pzt_crossovers_hz : sequence of float, optional
         Default ``fs/60, fs/45, fs/35, fs/28`` and ``fs/20, fs/15, fs/12, fs/10`` (``fs = 1/ts``); a pair
         needs the PZT crossover at least twice the VCM's.
-    members, floors, stroke_fraction
+    vcm_phase_margin_deg : float
+        Of the VCM law alone (:func:`~dvsc.design.dual_baseline.tune_vcm`).
+    notch_margin_db : float, optional
+        The notch rule (default :data:`~dvsc.design.dual_baseline.NOTCH_MARGIN_DB`).
+    members, floors, stroke_fraction, relax
         As :func:`search_dual_dvsc`.
 
     Returns
@@ -259,6 +320,7 @@ def search_dual_baseline(plant: Any, setup: ServoSetup, *, vcm_crossovers_hz: Se
     fs = 1.0 / plant.ts
     fv = tuple(vcm_crossovers_hz) if vcm_crossovers_hz is not None else tuple(fs / k for k in (60, 45, 35, 28))
     fp = tuple(pzt_crossovers_hz) if pzt_crossovers_hz is not None else tuple(fs / k for k in (20, 15, 12, 10))
+    extra = {} if notch_margin_db is None else {"margin_db": notch_margin_db}
     pts, cands = [], []
     for a in fv:
         for b in fp:
@@ -266,15 +328,18 @@ def search_dual_baseline(plant: Any, setup: ServoSetup, *, vcm_crossovers_hz: Se
                 continue
             pt = {"vcm_crossover_hz": float(a), "pzt_crossover_hz": float(b)}
             try:
-                bl = tune_dual_baseline(plant, vcm_crossover_hz=a, pzt_crossover_hz=b)
+                bl = tune_dual_baseline(plant, vcm_crossover_hz=a, pzt_crossover_hz=b,
+                                        vcm_phase_margin_deg=vcm_phase_margin_deg, **extra)
             except (DvscError, np.linalg.LinAlgError) as exc:
                 pts.append({**pt, "feasible": False, "reason": str(exc).splitlines()[0][:200]})
                 continue
             an = mimo_analysis(dual_loop(plant, bl, disturbances=setup.disturbances), name=bl.name,
-                               track_pitch=setup.track_pitch)
+                               track_pitch=setup.track_pitch, output=setup.output, combine=setup.combine)
             why = feasibility(an, floors, stroke_fraction)
-            pts.append({**pt, "pes_percent": an.three_sigma_percent, "feasible": why is None, "reason": why})
+            pts.append({**pt, "pes_percent": an.three_sigma_percent, "stable": an.stable, "feasible": why is None,
+                        "reason": why})
             if why is None:
-                cands.append((an.three_sigma, _Baseline(bl, an)))
-    r = _finish(pts, cands, members, setup, floors, stroke_fraction, lambda c: c.baseline, "baseline")
-    return DualSearch(r.best.baseline, r.best.analysis, r.points, r.family_reason)
+                cands.append((an.three_sigma, _Baseline(bl, an), pts[-1]))
+    r = _finish(pts, cands, members, setup, floors, stroke_fraction, lambda c: c.baseline, "baseline", relax)
+    return DualSearch(r.best.baseline, r.best.analysis, r.points, r.family_reason, r.level, r.notes, r.family_rows,
+                      r.best_point)

@@ -5,9 +5,17 @@ One step ``k`` (track following, ``r = 0``)::
     y_p     = C_p x                                  PZT displacement of the linear model
     y_p,eff = clip(y_p, -stroke, stroke)             the end stop: the head never moves the PZT further
     y       = C_v x + y_p,eff,   y_m = y + d_out + n
-    u       = controller(y_m)                        DVSC: the full law (sat / sgn / unit vector); baseline: LTI
-    u_a     = [u_vcm, clip(u_pzt, -u_max, u_max)]    command limit u_max = stroke / |PZT static gain|
-    x(k+1)  = A x + B (u_a + [d_in, 0]);   the controller is updated with u_a (what the actuators got)
+    v       = controller(y_m)                        DVSC: the full law (sat / sgn / unit vector); baseline: LTI
+    u_a     = actuator inputs (v through the controller's input blocks, if the plant has them)
+    u_a,pzt = clip(u_a,pzt, -u_max, u_max)           command limit u_max = stroke / |PZT static gain|
+    x(k+1)  = A x + B v' + B_v d_in;   the controller is updated with v' (what it applied)
+
+where ``v'`` is ``v`` with its PZT entry moved so that the input blocks give the
+clipped ``u_a,pzt`` (the limiter acts on the PZT voltage and the controller's own
+blocks and observer follow it, back-calculation; a block chain without
+feedthrough cannot be moved: then the clip enters the PZT alone and the
+controller is not told), and ``B_v`` the bare VCM column (force noise acts on
+the VCM, :attr:`~dvsc.models.dual_stage.DualStagePlant.bare_B`)
 
 so the stroke limit is honoured by construction on the head position, and the
 report says how often and how far the loop pushed against it:
@@ -213,6 +221,9 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     d = realize(setup_s, total, ts, samples=False)
     d_in, d_out = np.asarray(d["input"], float).reshape(total, -1)[:, 0], d["output"] + d["sensor"]
     A, B = plant.A, plant.B
+    Bb = np.asarray(getattr(plant, "bare_B", B), float)
+    bmap = getattr(plant, "input_map", None)
+    d_pzt = 1.0 if bmap is None else float(bmap[1][1])
     Cp = plant.C[1]
     Cv = plant.C[0] - Cp  # the VCM's part of the head position (input blocks add states to neither row)
     u_max = math.inf if (st is None or not command_limit or not math.isfinite(plant.pzt.dc_gain)) \
@@ -227,15 +238,22 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
         ye = yp if st is None else min(max(yp, -st), st)
         y = float(Cv @ x) + ye
         ym = y + d_out[k]
-        u, S = out(xk, ym)
-        ua = u.copy()
+        v, S = out(xk, ym)
+        v = np.array(v, float)
+        ua = plant.actuator_inputs(x, v) if bmap is not None else v.copy()
+        extra = 0.0
         if abs(ua[1]) > u_max:
-            ua[1] = math.copysign(u_max, ua[1])
+            lim = math.copysign(u_max, ua[1])
+            if d_pzt != 0.0:
+                v[1] += (lim - ua[1]) / d_pzt
+            else:
+                extra = lim - ua[1]
+            ua[1] = lim
             clipped[k] = True
         if S is not None and phi is not None:
             outside[k] = bool(np.any(np.abs(S) > phi))
-        x = A @ x + B @ np.array([ua[0] + d_in[k], ua[1]])
-        xk = upd(xk, ym, ua)
+        x = A @ x + B @ v + Bb[:, 0] * d_in[k] + Bb[:, 1] * extra
+        xk = upd(xk, ym, v)
         pes[k], pzt[k], dem[k], uu[k] = ym, ye, yp, ua
         stop[k] = st is not None and abs(yp) > st
     sl = slice(tr, total)
