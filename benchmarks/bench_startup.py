@@ -7,7 +7,9 @@ reported; the budget is 1 s CPU for each command (issue 15.4). The last line of 
 JSON::
 
     {"budget_s": 1.0, "commands": {"--help": {"cpu_s": ..., "cpu_median_s": ..., "wall_s": ..., "ok": true}, ...},
-     "all_within_budget": true}
+     "all_within_budget": true, "loadavg": [...]}
+
+The commands are ``--help``, ``--version``, ``models`` and ``check`` of every ``examples/*.toml``.
 
 Usage: ``python benchmarks/bench_startup.py [--repeat 5]``.
 """
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -31,9 +34,8 @@ COMMANDS = {
     "--help": ["--help"],
     "--version": ["--version"],
     "models": ["models"],
-    "check chapter5.toml": ["check", str(ROOT / "examples" / "chapter5.toml")],
-    "check resonant_actuator.toml": ["check", str(ROOT / "examples" / "resonant_actuator.toml")],
-    "check double_integrator.toml": ["check", str(ROOT / "examples" / "double_integrator.toml")],
+    # issue 15.4: `dvsc check` on every example file
+    **{f"check {f.name}": ["check", str(f)] for f in sorted((ROOT / "examples").glob("*.toml"))},
 }
 
 
@@ -67,7 +69,8 @@ def main() -> int:
                      "wall_s": round(min(r[1] for r in runs), 3), "ok": ok}
         print(f"{name:32s} {best:8.3f}s {statistics.median(cpus):8.3f}s {min(r[1] for r in runs):6.2f}s"
               + ("" if ok else "  OVER BUDGET or failed"))
-    print(json.dumps({"budget_s": BUDGET_S, "commands": out, "all_within_budget": all(v["ok"] for v in out.values())}))
+    print(json.dumps({"budget_s": BUDGET_S, "commands": out, "all_within_budget": all(v["ok"] for v in out.values()),
+                      "loadavg": os.getloadavg()}))
     return 0
 
 

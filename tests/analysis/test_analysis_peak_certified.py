@@ -171,4 +171,6 @@ def test_certified_peak_is_never_below_the_exhaustive_or_a_dense_grid(case):
     dense = np.concatenate([np.linspace(w[i], w[i + 1], 40, endpoint=False) for i in range(w.size - 1)])
     ref = max(old[0], float(np.max(f(dense))))
     assert 20 * np.log10(ref / got[0]) <= 0.01
-    assert got[0] == pytest.approx(float(f(np.array([got[1]]))[0]), rel=1e-12)  # a value of f, not a bound
+    # a value of f, not a bound: f re-evaluated at the returned point (near a damping-1e-4 peak f moves
+    # ~1e-11 relative over the last bits of x; a bound would sit 0.01 dB = 1e-3 away)
+    assert got[0] == pytest.approx(float(f(np.array([got[1]]))[0]), rel=1e-9)

@@ -90,3 +90,61 @@ def test_transmission_zeros_are_the_numerator_roots(seed, n, m):
     z = transmission_zeros(control.ss(tf))
     np.testing.assert_allclose(np.sort(z.real), np.sort(zeros), rtol=1e-7, atol=1e-7)
     assert np.all(np.abs(z.imag) <= 1e-7)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 6), m=st.integers(1, 6), ties=st.booleans())
+def test_assignment_is_optimal_against_every_permutation(seed, n, m, ties):
+    """The Hungarian method that replaced scipy.optimize.linear_sum_assignment (import cost of dvsc check)."""
+    import importlib
+    import itertools
+
+    Z = importlib.import_module("dvsc.analysis.zeros")
+    rng = np.random.default_rng(seed)
+    cost = rng.integers(0, 3, (n, m)).astype(float) if ties else rng.random((n, m))
+    rows, cols = Z._assignment(cost)
+    k = min(n, m)
+    assert len(rows) == k and len(set(cols.tolist())) == k and np.all(np.diff(rows) > 0)
+    if n <= m:
+        best = min(sum(cost[i, p[i]] for i in range(n)) for p in itertools.permutations(range(m), n))
+    else:
+        best = min(sum(cost[p[j], j] for j in range(m)) for p in itertools.permutations(range(n), m))
+    assert cost[rows, cols].sum() == pytest.approx(best, abs=1e-12)
+
+
+def test_delay_continuation_labels_as_stepping_c2d_delay_does():
+    """A resonant drive (rigid body + 3 modes) with 0.4 sample of delay: the semigroup continuation of
+    classify_zeros names the zeros as a continuation through c2d_delay at every step does (the old way)."""
+    import importlib
+
+    Z = importlib.import_module("dvsc.analysis.zeros")
+    modes = ((0.0, 0.0, 1.0), (3200.0, 0.02, 0.3), (7100.0, 0.015, -0.12), (12400.0, 0.01, 0.2))
+    k = len(modes)
+    A, B, C = np.zeros((2 * k, 2 * k)), np.zeros((2 * k, 1)), np.zeros((1, 2 * k))
+    for i, (f, z, kap) in enumerate(modes):
+        w = 2 * np.pi * f
+        A[2 * i, 2 * i + 1], A[2 * i + 1, 2 * i], A[2 * i + 1, 2 * i + 1] = 1.0, -w * w, -2 * z * w
+        B[2 * i + 1, 0], C[0, 2 * i] = kap * 4e8, 1.0
+    ts, theta = 25e-6, 0.4
+    Ad, Bd = c2d_delay(A, B, ts, theta * ts)
+    Cd = np.hstack([C, [[0.0]]])
+    got = classify_zeros(control.ss(Ad, Bd, Cd, 0, ts), continuous=control.ss(A, B, C, 0), delay=theta * ts)
+    # reference: zeros of c2d_delay at 32 delays, matched step to step by brute force over permutations
+    cz = transmission_zeros(A, B, C)
+    z0 = transmission_zeros(*c2d(A, B, ts), C)
+    kinds = ["sampling"] * z0.size
+    for a, b in zip(*Z._match(z0, np.exp(cz * ts))):
+        kinds[a] = "continuous-lhp" if cz[b].real < 0 else "continuous-rhp"
+    cur, kinds = np.concatenate([z0, [0.0]]), kinds + ["delay"]
+    for th in np.linspace(0.0, theta, 33)[1:]:
+        nxt = transmission_zeros(*c2d_delay(A, B, ts, th * ts), Cd)
+        d = np.abs(cur[:, None] - nxt[None, :])
+        j = np.argmin(d, axis=1)  # the steps are small: nearest successors, a bijection here
+        assert np.unique(j).size == j.size
+        cur = nxt[j]
+    assert len(got) == cur.size
+    for zi in got:
+        i = int(np.argmin(np.abs(cur - zi.z)))
+        assert abs(cur[i] - zi.z) <= 1e-8 * max(1.0, abs(zi.z)) and kinds[i] == zi.kind
+    assert [zi.kind for zi in got].count("delay") == 1
+    assert {zi.kind for zi in got} <= {"sampling", "continuous-lhp", "delay"}

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from dvsc.analysis.mimo import dual_loop, mimo_analysis
-from dvsc.errors import InputError
-from dvsc.pipeline.dual import design_dual_dvsc
+from dvsc.errors import InputError, SimulationError
+from dvsc.pipeline.dual import design_dual_dvsc, dual_target
 from dvsc.pipeline.dual_sim import simulate_dual
 
 #: analytic vs simulated 3-sigma on 2^15 correlated samples: the standard deviation of the estimate is
@@ -55,12 +55,40 @@ def test_inside_the_layer_the_nonlinear_law_is_the_linear_loop(plant, setup, dvs
 
 
 def test_dvsc_with_the_stroke_limit(plant, setup, dvsc_design):
+    """A stroke of half the PZT's 3-sigma: the loop pushes against it 15 % of the time."""
     k = dvsc_design.controller
     small = 0.5 * dvsc_design.analysis.pzt_three_sigma
-    r = simulate_dual(plant, k, setup, n_steps=4096, stroke=small, name="DVSC")
-    assert r.max_displacement <= small and r.fraction_at_limit > 0
-    assert np.isfinite(r.three_sigma)
-    assert "stroke limit" in r.summary()
+    # the linear part of the law (inside the layers), the PZT voltage clipped and the observer told (back-calculation)
+    r = simulate_dual(plant, k, setup, n_steps=4096, stroke=small, linear=True, name="DVSC")
+    assert r.max_displacement <= small and r.fraction_at_limit > 0.05 and r.fraction_command_limited > 0
+    assert np.all(np.abs(r.u[:, 1]) <= small / plant.pzt.dc_gain * (1 + 1e-15))
+    assert np.isfinite(r.three_sigma) and "stroke limit" in r.summary()
+    # the full law does not recover: outside its layers it cancels S through (G B)^-1 each step, which the clipped
+    # PZT cannot follow; the run says so (a typed error) instead of returning NaN. With the relative weights the PZT
+    # carries the loop above ~400 Hz; H13's absolute weights (the VCM carries it) survive the same stroke.
+    with pytest.raises(SimulationError, match="diverged"):
+        simulate_dual(plant, k, setup, n_steps=4096, stroke=small, name="DVSC")
+    vcm_heavy = design_dual_dvsc(plant, dvsc_design.target, setup=setup, rho=1e6, pzt_weight=1.0, weights="absolute")
+    small = 0.5 * vcm_heavy.analysis.pzt_three_sigma
+    r = simulate_dual(plant, vcm_heavy.controller, setup, n_steps=4096, stroke=small, name="DVSC")
+    assert r.max_displacement <= small and r.fraction_at_limit > 0.05 and np.isfinite(r.three_sigma)
+
+
+def test_the_command_limit_acts_on_the_pzt_voltage_behind_the_blocks(plant, setup):
+    """With controller blocks (the PZT integrator) the limit clips the PZT's voltage, not the block input."""
+    from dvsc.pipeline.dual import dual_blocks
+
+    blocked = plant.with_input_blocks(*dual_blocks(plant))
+    d = design_dual_dvsc(blocked, dual_target(blocked, crossover_hz=2000.0, pzt_noise=0.3), setup=setup, rho=1e6,
+                         pzt_weight=0.1)
+    small = 0.5 * d.analysis.pzt_three_sigma
+    r = simulate_dual(blocked, d.controller, setup, n_steps=2048, stroke=small, linear=True)
+    u_max = small / plant.pzt.dc_gain
+    assert r.fraction_command_limited > 0 and np.all(np.abs(r.u[:, 1]) <= u_max * (1 + 1e-12))
+    assert r.max_displacement <= small
+    # the recorded inputs are what the actuators got: the block input v through the blocks (input_map)
+    free = simulate_dual(blocked, d.controller, setup, n_steps=512, stroke=None, linear=True)
+    assert np.abs(free.u[:, 1]).max() > 0 and free.fraction_command_limited == 0
 
 
 def test_bad_arguments():

@@ -124,3 +124,43 @@ def test_warm_start_continuous():
     cold = lqr(Aa, Ba, Q, 3e-5 * np.eye(2))
     assert warm.method == "warm"
     np.testing.assert_allclose(warm.K, cold.K, rtol=1e-12, atol=1e-12 * np.abs(cold.K).max())
+
+
+@pytest.mark.parametrize("name", ["ch5-rho-1e6", "ch5-rho-1e18", "rpv-rho-1e-15", "carex13"])
+def test_original_residual_is_the_exact_image_of_the_scaled_evaluation(chapter5, name, monkeypatch):
+    """residual_original comes from the scaled evaluation mapped back by powers of two (no second
+    double-double evaluation); it equals a direct evaluation in the original units, and the direct
+    evaluation is still what runs when the scaled data are not an exact image (forced here)."""
+    from dvsc.lti import riccati as ric
+
+    A, B, Q, R, disc = _problems(chapter5)[name]
+    p = ric.checks.check_problem(A, B, Q, R, None, complex_ok=False)
+    assert ric._exact_image(p, _are_solve.scale_problem(p))
+    sol = (dare if disc else care)(A, B, Q, R)
+    direct = riccati_residual(A, B, Q, R, sol.X, discrete=disc)
+    assert sol.residual_original == pytest.approx(direct, rel=1e-10)
+    true = (dare_residual_mp if disc else care_residual_mp)(A, B, Q, R, sol.X)
+    assert true <= sol.residual_original
+    monkeypatch.setattr(ric, "_exact_image", lambda p, s: False)
+    again = (dare if disc else care)(A, B, Q, R)
+    assert again.residual_original == direct
+
+
+def test_contraction_probe_is_skipped_only_where_its_bound_is_far_below_the_limit(chapter5, monkeypatch):
+    """The certified Chapter 5 solve skips the second correction (its a-priori bound is tiny); with the
+    bound forced large the probe runs, measures a ratio below the limit, and the solution is the same."""
+    from dvsc.lti import _are_certify as cert
+
+    Ad, Bd, C = chapter5
+    Q = 1e12 * C.T @ C
+    s = _are_solve.scale_problem(_are_solve.checks.check_problem(Ad, Bd, Q, np.eye(1), None, complex_ok=False))
+    cand = _are_solve.refine(s, sla.solve_discrete_are(s.A, s.B, s.Q, s.R), discrete=True, method="scipy")
+    skipped = cert._contraction(s, cand, True)
+    assert skipped.q * cert.PROBE_SAFETY <= cert.CONTRACTION_MAX
+    fast = dlqr(Ad, Bd, Q, 1.0)
+    monkeypatch.setattr(cert, "_contraction_bound", lambda *a: np.inf)
+    probed = cert._contraction(s, cand, True)
+    assert probed.q <= skipped.q  # the bound is an upper bound of the measured ratio
+    assert np.array_equal(probed.dX, skipped.dX)
+    slow = dlqr(Ad, Bd, Q, 1.0)
+    assert np.array_equal(slow.P, fast.P) and slow.forward_error == fast.forward_error

@@ -112,8 +112,15 @@ def test_all_problems_at_once_one_each():
 
 
 def test_examples_and_readme_parse():
+    from dvsc.project.schema_dual import is_dual, parse_dual_design
+
     for ex in sorted(EXAMPLES.glob("*.toml")):
-        spec = parse_design(tomllib.loads(ex.read_text()), str(ex))
+        doc = tomllib.loads(ex.read_text())
+        if is_dual(doc):  # a two-actuator file (issue 17): each actuator names its unit
+            spec = parse_dual_design(doc, str(ex))
+            assert spec.dual_stage.vcm.input_unit and spec.dual_stage.pzt.input_unit
+            continue
+        spec = parse_design(doc, str(ex))
         assert spec.plant.input_unit  # every example says the unit of its control effort (issue 15.7)
 
 

@@ -18,16 +18,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import warnings
+
 import numpy as np
 import scipy.linalg as sla
-import scipy.optimize
 
 from .._format import num, quantity
 from .._result import Result
 from .._tol import EPS, spacing_tol
 from .._validate import SystemData, as_scalar
 from ..errors import DimensionError, InputError
-from ..lti import c2d, c2d_delay, state_scaling
+from ..lti import AccuracyWarning, c2d, state_scaling
 from ._common import is_system, system_input
 
 __all__ = ["ZeroInfo", "transmission_zeros", "classify_zeros", "ZERO_KINDS"]
@@ -52,6 +53,11 @@ OUTSIDE_TOL = 1e-9
 #: sample) that tells the delay's zero from the sampling zeros; zeros move
 #: smoothly with the delay, 32 steps keep each step well below their spacing.
 DELAY_STEPS = 32
+
+#: A continuation step matches each zero to its nearest successor when that one is
+#: nearer than this fraction of the distance to the second nearest (no ambiguity);
+#: otherwise the step is matched by the optimal assignment.
+UNAMBIGUOUS = 0.5
 
 
 def transmission_zeros(A: Any, B: Any = None, C: Any = None, D: Any = None) -> np.ndarray:
@@ -179,12 +185,72 @@ def _explain(kind: str, z: complex, s: complex, c: complex | None, ts: float, rd
             + _limit_text(outside))
 
 
+def _assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Minimum-cost assignment (rows, cols) of a rectangular cost matrix: the Hungarian method, O(n^2 m).
+
+    As ``scipy.optimize.linear_sum_assignment`` (rows ascending, ``min(shape)``
+    pairs), here because scipy.optimize costs ~0.1 s to import (measured) and
+    ``dvsc check`` needs only this from it; the matrices are a few zeros wide.
+    """
+    cost = np.asarray(cost, dtype=float)
+    flip = cost.shape[0] > cost.shape[1]
+    c = cost.T if flip else cost
+    n, m = c.shape
+    u, v = np.zeros(n + 1), np.zeros(m + 1)
+    p = np.zeros(m + 1, dtype=int)  # p[j]: row (1-based) assigned to column j; column 0 is the free root
+    way = np.zeros(m + 1, dtype=int)
+    for i in range(1, n + 1):
+        p[0], j0 = i, 0
+        minv = np.full(m + 1, np.inf)
+        used = np.zeros(m + 1, dtype=bool)
+        while True:
+            used[j0] = True
+            i0 = p[j0]
+            free = ~used[1:]
+            cur = c[i0 - 1] - u[i0] - v[1:]
+            better = free & (cur < minv[1:])
+            minv[1:][better] = cur[better]
+            way[1:][better] = j0
+            cand = np.where(free, minv[1:], np.inf)
+            j1 = int(np.argmin(cand)) + 1
+            delta = cand[j1 - 1]
+            u[p[used]] += delta
+            v[used] -= delta
+            minv[~used] -= delta
+            j0 = j1
+            if p[j0] == 0:
+                break
+        while j0:
+            j1 = way[j0]
+            p[j0] = p[j1]
+            j0 = j1
+    cols = np.flatnonzero(p[1:])
+    rows = p[1:][cols] - 1
+    if flip:
+        rows, cols = cols, rows
+    order = np.argsort(rows, kind="stable")
+    return rows[order], cols[order]
+
+
 def _match(zd: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Optimal assignment of ``targets`` (z-plane) to zeros ``zd``: (indices into zd, indices into targets)."""
     if zd.size == 0 or targets.size == 0:
         return np.empty(0, int), np.empty(0, int)
-    cost = np.abs(zd[:, None] - targets[None, :])
-    return scipy.optimize.linear_sum_assignment(cost)
+    return _assignment(np.abs(zd[:, None] - targets[None, :]))
+
+
+def _follow(cur: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """``nxt`` reordered to follow ``cur`` (one continuation step): nearest successors, else the assignment."""
+    d = np.abs(cur[:, None] - nxt[None, :])
+    if d.shape[1] > 1:
+        part = np.partition(d, 1, axis=1)
+        j = np.argmin(d, axis=1)
+        if np.unique(j).size == j.size and np.all(part[:, 0] <= UNAMBIGUOUS * part[:, 1]):
+            return nxt[j]
+    i, j = _assignment(d)
+    order = np.empty(cur.size, dtype=int)
+    order[i] = j
+    return nxt[order]
 
 
 def _kinds_by_location(zd: np.ndarray) -> list[str]:
@@ -198,9 +264,11 @@ def _kinds_by_location(zd: np.ndarray) -> list[str]:
     return kinds
 
 
-def _reference_zeros(cd: SystemData, ts: float) -> tuple[np.ndarray, list[str], dict[int, complex]]:
-    """Zeros of the continuous plant sampled without delay, labelled intrinsic (matched to ``exp(c ts)``) or sampling."""
-    cz = transmission_zeros(cd)
+def _reference_zeros(cd: SystemData, ts: float, cz: np.ndarray):
+    """Zeros of the continuous plant sampled without delay, labelled intrinsic (matched to ``exp(c ts)``) or sampling.
+
+    Returns ``(zs, kinds, cmap, (Ad, Bd))``; ``cz`` are the continuous plant's zeros.
+    """
     Ad, Bd = c2d(cd.A, cd.B, ts)
     zs = transmission_zeros(Ad, Bd, cd.C, cd.D)
     kinds = ["sampling"] * zs.size
@@ -208,38 +276,59 @@ def _reference_zeros(cd: SystemData, ts: float) -> tuple[np.ndarray, list[str], 
     for a, b in zip(*_match(zs, np.exp(cz * ts))):
         kinds[a] = "continuous-rhp" if cz[b].real > 0 else "continuous-lhp"
         cmap[int(a)] = complex(cz[b])
-    return zs, kinds, cmap
+    return zs, kinds, cmap, (Ad, Bd)
 
 
-def _track_delay(cd: SystemData, ts: float, theta: float, zs: np.ndarray, kinds: list[str], cmap: dict):
+def _track_delay(cd: SystemData, ts: float, theta: float, zs: np.ndarray, kinds: list[str], cmap: dict,
+                 sampled: tuple[np.ndarray, np.ndarray]):
     """Follow the zeros from delay 0 to ``theta`` samples: the one that starts at z = 0 is the delay's.
 
     With no delay the extra input state of :func:`dvsc.lti.c2d_delay` is
     decoupled and adds a zero at 0; as the delay grows that zero moves out
     (for a double integrator at 0.4 sample it is -0.11 while the sampling
     zero moves from -1 to -4), so nearness at the end would mislabel them.
+
+    The delayed plants of the continuation are :func:`dvsc.lti.c2d_delay`'s
+    ``[[Ad, B1], [0, 0]]``, ``[[B0], [I]]`` written with the undelayed
+    ``(Ad, Bd)`` and ``Psi(tau) = int_0^tau e^{-A s} ds B``:
+    ``B1 = Ad Psi(tau)`` (``e^{A (ts - tau)} int_0^tau e^{A s} ds B``) and
+    ``B0 = Bd - B1``. ``[[e^{-A tau}, Psi(tau)], [0, I]]`` is a semigroup in
+    ``tau``, so every step is one product with the first step's block (one
+    discretization for the whole continuation, not two per step).
     """
-    m = cd.B.shape[1]
+    n, m = cd.B.shape
+    Ad, Bd = sampled
+    step = theta * ts / DELAY_STEPS
+    with warnings.catch_warnings():  # the path only has to tell the zeros apart, not to 1e-12
+        warnings.simplefilter("ignore", AccuracyWarning)
+        Pd, Gd = c2d(-cd.A, cd.B, step)  # e^{-A step}, Psi(step)
+    E = np.eye(n + m)
+    Estep = np.eye(n + m)
+    Estep[:n, :n], Estep[:n, n:] = Pd, Gd
+    Cz = np.hstack([cd.C, np.zeros((cd.C.shape[0], m))])
+    Aa = np.zeros((n + m, n + m))
+    Aa[:n, :n] = Ad
+    Ba = np.zeros((n + m, m))
+    Ba[n:] = np.eye(m)
     cur = np.concatenate([zs, np.zeros(m, dtype=complex)])
     kinds = kinds + ["delay"] * m
-    cmap = dict(cmap)
-    for th in np.linspace(0.0, theta, DELAY_STEPS + 1)[1:]:
-        Ad, Bd = c2d_delay(cd.A, cd.B, ts, th * ts)
-        nxt = transmission_zeros(Ad, Bd, np.hstack([cd.C, np.zeros((cd.C.shape[0], m))]), cd.D)
+    for _ in range(DELAY_STEPS):
+        E = E @ Estep
+        B1 = Ad @ E[:n, n:]
+        Aa[:n, n:], Ba[:n] = B1, Bd - B1
+        nxt = transmission_zeros(Aa, Ba, Cz, cd.D)
         if nxt.size != cur.size:
             continue  # a zero passing through infinity: keep the last labels
-        i, j = _match(cur, nxt)
-        order = np.empty(cur.size, dtype=int)
-        order[i] = j
-        cur = nxt[order]
-    return cur, kinds, cmap
+        cur = _follow(cur, nxt)
+    return cur, kinds, dict(cmap)
 
 
-def _kinds_from_continuous(zd: np.ndarray, cd: SystemData, ts: float, theta: float) -> tuple[list[str], dict[int, complex]]:
+def _kinds_from_continuous(zd: np.ndarray, cd: SystemData, ts: float, theta: float,
+                           cz: np.ndarray) -> tuple[list[str], dict[int, complex]]:
     """Label ``zd`` by matching them to the zeros of the continuous plant sampled (and delayed) here."""
-    ref, kinds, cmap = _reference_zeros(cd, ts)
+    ref, kinds, cmap, sampled = _reference_zeros(cd, ts, cz)
     if theta > 0:
-        ref, kinds, cmap = _track_delay(cd, ts, theta, ref, kinds, cmap)
+        ref, kinds, cmap = _track_delay(cd, ts, theta, ref, kinds, cmap, sampled)
     out = ["sampling"] * zd.size
     cmatch: dict[int, complex] = {}
     for a, b in zip(*_match(zd, ref)):
@@ -295,11 +384,13 @@ def classify_zeros(
         raise InputError(f"delay must be >= 0 s; got {delay}")
     ts = float(sd.dt)
     zd = transmission_zeros(sd)
-    kinds, cmatch = (_kinds_from_continuous(zd, cd, ts, (delay % ts) / ts) if cd is not None else (_kinds_by_location(zd), {}))
+    cz = transmission_zeros(cd) if cd is not None else None
+    kinds, cmatch = (_kinds_from_continuous(zd, cd, ts, (delay % ts) / ts, cz) if cd is not None
+                     else (_kinds_by_location(zd), {}))
     for k, z in enumerate(zd):
         if kinds[k] == "sampling" and abs(z + 1) <= OUTSIDE_TOL:
             kinds[k] = "integrator-pair(-1)"
-    rdeg = cd.A.shape[0] - transmission_zeros(cd).size if cd is not None else None
+    rdeg = cd.A.shape[0] - cz.size if cd is not None else None
     out = []
     for k, z in enumerate(zd):
         z = complex(z)

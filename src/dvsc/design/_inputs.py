@@ -47,31 +47,17 @@ def single_input(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plant_arrays(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, b)``: ``A`` a C-contiguous float matrix, ``b`` the column of ``B`` as a 1-D array (a copy).
-
-    Float64 arrays of the right shapes are accepted after two dot products
-    (finite sums of squares: every entry finite, and ``b`` nonzero; 1 us);
-    anything else, including data whose squares overflow, takes the full checks.
-    """
+    """``(A, b)``: ``A`` a C-contiguous float matrix, ``b`` the column of ``B`` as a 1-D array."""
     if type(A) is np.ndarray and type(B) is np.ndarray and A.dtype.char == "d" and B.dtype.char == "d":
         n = A.shape[0]
-        if A.shape == (n, n) and B.shape == (n, 1):
-            if not A.flags.c_contiguous:
-                A = A.copy()
-            a, b = A.ravel(), B[:, 0].copy()
-            if a.dot(a) < math.inf and 0.0 < b.dot(b) < math.inf:
-                return A, b
+        if A.shape == (n, n) and B.shape == (n, 1) and math.isfinite(A.sum() + B.sum()) and B.any():
+            return (A if A.flags.c_contiguous else A.copy()), B[:, 0].copy()
     A, B = single_input(A, B)
     return np.ascontiguousarray(A), B[:, 0].copy()
 
 
 def weight_matrix(Qd: Any, n: int, name: str = "Qd") -> np.ndarray:
-    """A finite symmetric ``n x n`` weight (symmetrised; a new array), see :data:`SYMMETRY_REL`."""
-    if type(Qd) is np.ndarray and Qd.dtype.char == "d" and Qd.shape == (n, n):
-        q = Qd.ravel()
-        if q.dot(q) < math.inf:  # finite (squares that overflow take the full path)
-            if not np.count_nonzero(Qd - Qd.T):  # exactly symmetric, as rho C'C and M M' are
-                return Qd.copy()
+    """A finite symmetric ``n x n`` weight (symmetrised), see :data:`SYMMETRY_REL`."""
     if not (type(Qd) is np.ndarray and Qd.dtype.char == "d" and Qd.shape == (n, n) and math.isfinite(Qd.sum())):
         Qd = as_matrix(Qd, name, shape=(n, n))
     D = Qd - Qd.T

@@ -7,11 +7,6 @@ its time in Python-level dispatch (``np.linalg.eigh`` of an 8 x 8 matrix:
 17 us against ``dgeev`` 9.8 us; measured on the project's 2-core machine),
 so the engine calls the LAPACK routines SciPy ships directly. Each wrapper
 checks LAPACK's ``info`` and turns a failure into a typed error.
-
-The engine's hot paths call the raw f2py routines re-exported below
-(``dsyevd``, ``dgebal``, ``dgetrf``, ``dgetri``, ``dgesv``, ``dlange``)
-themselves and check ``info`` there: a wrapper's Python call frame costs
-~0.15-0.3 us, and one design makes a dozen such calls.
 """
 
 from __future__ import annotations
@@ -21,29 +16,15 @@ from scipy.linalg import lapack as _lp
 
 from ..errors import NumericalError
 
-__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_factor_solve", "lu_inverse", "inverse_or_none", "rcond", "cholesky", "balance",
-           "balance_matrix", "norm1", "dsyevd", "dgebal", "dgetrf", "dgetri", "dgesv", "dlange", "eigh_failed"]
-
-#: raw f2py routines for the hot paths (the caller checks ``info``; :func:`eigh_failed` for ``dsyevd``)
-dsyevd = _lp.dsyevd
-dgebal = _lp.dgebal
-dgetrf = _lp.dgetrf
-dgetri = _lp.dgetri
-dgesv = _lp.dgesv
-dlange = _lp.dlange
+__all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_inverse", "rcond", "cholesky", "balance"]
 
 
 def eigh(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (ascending) and orthonormal eigenvectors of the symmetric ``M`` (upper triangle used)."""
     w, v, info = _lp.dsyevd(M)
     if info != 0:
-        raise eigh_failed(info)
+        raise NumericalError(f"symmetric eigendecomposition failed (LAPACK dsyevd info = {info})")
     return w, v
-
-
-def eigh_failed(info: int) -> NumericalError:
-    """The error for a nonzero ``info`` of :data:`dsyevd`."""
-    return NumericalError(f"symmetric eigendecomposition failed (LAPACK dsyevd info = {info})")
 
 
 def eigvals(M: np.ndarray) -> np.ndarray:
@@ -72,29 +53,12 @@ def lu_solve(f: np.ndarray, piv: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return x
 
 
-def lu_factor_solve(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """``(f, piv, x, info)``: the factors of :func:`lu` and the solution for one right-hand side (``dgesv``).
-
-    One LAPACK call instead of :func:`lu` and :func:`lu_solve` (the same
-    ``dgetrf`` + ``dgetrs``, so the same numbers); ``x`` means nothing when
-    ``info > 0`` (an exact zero pivot).
-    """
-    f, piv, x, info = _lp.dgesv(M, rhs)
-    return f, piv, x, int(info)
-
-
 def lu_inverse(f: np.ndarray, piv: np.ndarray) -> np.ndarray:
     """The inverse from the factors of :func:`lu`."""
     inv, info = _lp.dgetri(f, piv)
     if info != 0:
         raise NumericalError(f"matrix inverse failed (LAPACK dgetri info = {info})")
     return inv
-
-
-def inverse_or_none(f: np.ndarray, piv: np.ndarray) -> np.ndarray | None:
-    """The inverse from the factors of :func:`lu`, or None when ``dgetri`` reports a zero pivot."""
-    inv, info = _lp.dgetri(f, piv)
-    return None if info != 0 else inv
 
 
 def rcond(f: np.ndarray, norm1: float) -> float:
@@ -115,16 +79,3 @@ def balance(M: np.ndarray) -> np.ndarray | None:
     if info != 0:  # pragma: no cover - LAPACK failure
         return None
     return d
-
-
-def balance_matrix(M: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(D^-1 M D, d)`` from LAPACK ``dgebal`` (no permutation; ``d`` powers of two, so the scaling is exact), or None."""
-    ba, _, _, d, info = _lp.dgebal(M, permute=0, scale=1)
-    if info != 0:  # pragma: no cover - LAPACK failure
-        return None
-    return ba, d
-
-
-def norm1(M: np.ndarray) -> float:
-    """``||M||_1``, the largest absolute column sum (LAPACK ``dlange``: 0.4 us against 1.8 us for numpy's reductions)."""
-    return float(_lp.dlange("1", M))

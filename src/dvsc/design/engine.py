@@ -46,30 +46,23 @@ is evaluated accurately (the metric coordinates have condition number
 Engine
 ------
 One implementation, in numpy and direct LAPACK calls
-(:mod:`dvsc.design._lapack`). At the sizes of these problems (``n`` of a
-few to a few tens) the cost is Python-level dispatch, not arithmetic: an
-8 x 8 ``dsyevd`` is ~5 us, and every other numpy call 0.3-1 us. So
-everything that does not depend on ``Qd`` and ``R`` lives in :class:`Plant`
-and :class:`Constraint` (built once per call, or once per grid through
-:class:`dvsc.design.weight.PreparedPlant`), ``W`` stays in factored form
-(``W = U diag(s) U'``, rank 2), and the code is written for few calls:
-``ndarray.dot`` instead of the ``@`` operator (0.3 us against 0.8-0.9 us for
-an 8 x 8 product: ``matmul`` is a generalised ufunc with its own dispatch),
-Python floats for scalars and lists for the sorted eigenvalues, ``dgesv``
-for factor-and-solve in one call, ``dsyevd`` called without a wrapper, and
-reductions (``sum``, ``max``: ~1 us each) replaced by dot products. A
-first-order finish saves the last eigendecomposition when it is exact to
-rounding: if no eigenvalue of ``Xd - lam W`` can change sign over the final
-Newton step ``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the
-second-order terms (at most ``dl^2 / (2 min |d|)``) are below the rounding
-level, the projection at ``lam + dl`` is the first-order update of the
-current eigendecomposition. Eigenvalues at rounding level in the common null
-space of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are
-inert and left out of that test. On the benchmark's 19 problems this takes
-the dual steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A
-neighbouring problem's multiplier can start the iteration (``start=``;
-along a ``rho`` grid it saved 15 % of the steps on random plants, along
-``alpha`` it does not help and the least-squares start is kept). A compiled
+(:mod:`dvsc.design._lapack`). At the sizes of these problems the cost is
+Python-level dispatch, so everything that does not depend on ``Qd`` and
+``R`` lives in :class:`Plant` and :class:`Constraint` (built once per call,
+or once per grid through :class:`dvsc.design.weight.PreparedPlant`), ``W``
+stays in factored form (``W = U diag(s) U'``, rank 2), and a first-order
+finish saves the last eigendecomposition when it is exact to rounding: if
+no eigenvalue of ``Xd - lam W`` can change sign over the final Newton step
+``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the second-order
+terms (at most ``dl^2 / (2 min |d|)``) are below the rounding level, the
+projection at ``lam + dl`` is the first-order update of the current
+eigendecomposition. Eigenvalues at rounding level in the common null space
+of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are inert and
+left out of that test. On the benchmark's 19 problems this takes the dual
+steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A neighbouring
+problem's multiplier can start the iteration (``start=``; along a ``rho``
+grid it saved 15 % of the steps on random plants, along ``alpha`` it does
+not help and the least-squares start is kept). A compiled
 (numba) version of the whole computation was measured at 99x cvxpy, but its
 cold compile took 47-56 s on the 2-core machine under load (the bound asked
 for is ~5 s), so numpy is the one engine; ``benchmarks/bench_hyperplane.py``
@@ -79,7 +72,6 @@ times it against cvxpy/Clarabel.
 from __future__ import annotations
 
 import math
-from bisect import bisect_left, bisect_right
 
 import numpy as np
 
@@ -115,7 +107,7 @@ _DUAL_ULPS = 16.0
 _BRACKET_ULPS = 4.0
 #: the polish stops when the constraint holds to this many ulps of its magnitude
 _POLISH_ULPS = 4.0
-#: exact Newton steps of the least-squares polish (the constraint is linear: one suffices, a second absorbs rounding)
+#: exact Newton steps of the polish (the constraint is linear: one suffices, a second absorbs rounding)
 _POLISH_STEPS = 2
 #: ``W`` counts as semidefinite (problem infeasible) within this many ``n eps ||W||``
 _FEASIBLE_ULPS = 8.0
@@ -126,14 +118,7 @@ _TIE_ULPS = 1.0
 #: ``sym(a b') = u1 u1' - u2 u2'`` with ``[u1 u2] = [a b] _HALVES`` and signs ``_SIGNS``
 _HALVES = np.array([[0.5, 0.5], [0.5, -0.5]])
 _SIGNS = np.array([1.0, -1.0])
-#: up to this many (P, N) eigenvalue pairs the Newton derivative of a rank-2 ``W`` is summed in Python floats
-#: (:func:`_rank2_derivative`); beyond, numpy's per-call cost is amortised (12 states, 36 pairs: 6.6 us in
-#: Python against 8.7 us in numpy, measured)
-_PAIRS_PY = 64
 _IDENTITIES: dict[int, np.ndarray] = {}
-_ONES: dict[int, np.ndarray] = {}
-_dsyevd, _dgebal, _dgetrf, _dgetri, _dgesv, _dlange = (
-    _lapack.dsyevd, _lapack.dgebal, _lapack.dgetrf, _lapack.dgetri, _lapack.dgesv, _lapack.dlange)
 
 
 def _identity(n: int) -> np.ndarray:
@@ -151,46 +136,29 @@ def scaling(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     Centred so that the geometric mean of ``T`` is a power of two near 1. The
     designs do not depend on the state coordinates, so any exact scaling would
     give the same answer; this one makes the matrices the solvers see
-    comparable in size. (The same numbers as
-    :func:`dvsc.lti.scaling.state_scaling_unchecked` ``(A, b[:, None])``, in
-    5 us against its 22 us, measured: that one serves complex data and output
-    matrices too.)
-    """
-    return _balanced(A, b)[0]
-
-
-def _balanced(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(T, A_s, b_s)``: :func:`scaling` and the scaled ``T^-1 A T``, ``T^-1 b`` (exact: powers of two).
-
-    ``A_s`` is the block gebal returns balanced (the same numbers as
-    ``A * outer(1/T, T)``: every factor is a power of two), copied to C order
-    (a product with the strided view costs 0.5 us against 0.3 us).
+    comparable in size.
     """
     n = A.shape[0]
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = A
     M[:n, n] = b
-    Mb, _, _, d, info = _dgebal(M, permute=0, scale=1)
-    dl = d.tolist()  # (Python floats: cheaper than array reductions at this size)
-    del dl[n:]
-    if info or not 0 < min(dl) <= max(dl) < math.inf:  # pragma: no cover - LAPACK failure
-        return np.ones(n), A.copy(), b.copy()
+    d = _lapack.balance(M)
+    dl = [] if d is None else d[:n].tolist()  # (Python floats: cheaper than array reductions at this size)
+    if not dl or not 0 < min(dl) <= max(dl) < math.inf:  # pragma: no cover - LAPACK failure
+        return np.ones(n)
     # gebal's factors are powers of two already; centre them by a power of two
-    c = 2.0 ** -round(sum(map(math.log2, dl)) / n)
-    # Mb[:n, n] = b_i d_n / d_i and b_s = b_i / (c d_i)
-    return d[:n] * c, Mb[:n, :n].copy(), Mb[:n, n] * (1.0 / (c * float(d[n])))
+    return d[:n] * 2.0 ** -round(sum(map(math.log2, dl)) / n)
 
 
-def sym_rank2_eigenvalues(a: np.ndarray | None, b: np.ndarray | None,
-                          gram: tuple[float, float, float] | None = None) -> tuple[float, float]:
+def sym_rank2_eigenvalues(a: np.ndarray, b: np.ndarray, gram: tuple[float, float, float] | None = None) -> tuple[float, float]:
     """The two nonzero eigenvalues ``(a'b -+ |a||b|)/2`` of ``sym(a b') = (a b' + b a')/2``, smaller first.
 
     Closed form, accurate to ``~n eps |a||b|`` absolutely (as ``eigh`` of the
     formed matrix would be): near ``b`` a positive multiple of ``a`` the
     smaller one is at rounding level, which the feasibility test allows for.
-    ``gram`` may pass ``(a'a, a'b, b'b)`` (``a, b`` are then not used).
+    ``gram`` may pass ``(a'a, a'b, b'b)``.
     """
-    aa, ab, bb = (float(a.dot(a)), float(a.dot(b)), float(b.dot(b))) if gram is None else gram  # type: ignore[union-attr]
+    aa, ab, bb = (float(a @ a), float(a @ b), float(b @ b)) if gram is None else gram
     root = math.sqrt(aa * bb)
     return (ab - root) / 2, (ab + root) / 2
 
@@ -200,47 +168,47 @@ class Plant:
 
     ``x = T x_s`` (exact scaling) and ``x_s = L_s z`` (metric basis:
     ``[b, A b, ..., A^{n-1} b]`` scaled by a power of two for
-    ``metric="reachability"``, ``diag(1/T)`` for ``metric="given"``), so
-    ``x = L z`` with ``L = T L_s``; ``cond`` is the 1-norm condition of
-    ``L_s``. Constraints are cached per ``alpha`` (:meth:`constraint`).
+    ``metric="reachability"``, ``diag(1/T)`` for ``metric="given"``);
+    ``cond`` is the 1-norm condition of ``L_s``. Constraints are cached per
+    ``alpha`` (:meth:`constraint`).
     """
 
-    __slots__ = ("n", "T", "TT", "A_s", "b_s", "norm1", "metric", "L_s", "L", "L_inv", "cond", "_alphas")
+    __slots__ = ("n", "T", "TT", "A_s", "b_s", "norm1", "metric", "L_s", "L_inv", "cond", "_alphas")
 
     def __init__(self, A: np.ndarray, b: np.ndarray, metric: str) -> None:
         self.n = n = A.shape[0]
         self.metric = metric
-        self.T, self.A_s, self.b_s = T, A_s, b_s = _balanced(A, b)
-        self.TT = T[:, None] * T
-        self.norm1 = float(_dlange("1", A_s))
-        self._alphas: dict[tuple[float, float], Constraint] = {}
-        if metric != "reachability":
+        self.T = T = scaling(A, b)
+        self.TT = np.multiply.outer(T, T)
+        self.A_s = A * np.multiply.outer(1.0 / T, T)
+        self.b_s = b / T
+        self.norm1 = float(abs(self.A_s).sum(0).max())
+        if metric == "reachability":
+            L = self.L_s = self._krylov()
+            f, piv, info = _lapack.lu(L)
+            rc = 0.0 if info else _lapack.rcond(f, float(abs(L).sum(0).max()))
+            self.cond = 1.0 / rc if rc > 0 else np.inf
+            if not self.cond < METRIC_COND_MAX:
+                raise DesignError(
+                    f"(A, B) is not (numerically) controllable: the reachability matrix has condition number "
+                    f"{self.cond:.2e} in scaled coordinates, so the reachability metric is undefined; use "
+                    f"metric='given' (Frobenius in the given coordinates) or remove the uncontrollable modes"
+                )
+            self.L_inv = _lapack.lu_inverse(f, piv)
+        else:
             self.L_s = np.diag(1.0 / T)
-            self.L = _identity(n).copy()
             self.L_inv = np.diag(T)
             self.cond = float(T.max() / T.min())
-            return
-        # the Krylov basis [b_s, A_s b_s, ...], times a power of two (exact, and leaves the argmin
-        # unchanged); Fortran-ordered, as LAPACK takes it
-        v = b_s * 2.0 ** -round(math.log2(float(b_s.dot(b_s))) / 2)
-        cols = [v]
-        for _ in range(1, n):
-            v = A_s.dot(v)
-            cols.append(v)
-        self.L_s = L = np.array(cols).T
-        self.L = L * T[:, None]
-        f, piv, info = _dgetrf(L)
-        L_inv, info = _dgetri(f, piv) if info == 0 else (None, 1)
-        # the exact 1-norm condition from the inverse the metric needs anyway (two dlange calls cost
-        # less than dgecon's estimate, which can only be smaller)
-        self.cond = math.inf if info else float(_dlange("1", L)) * float(_dlange("1", L_inv))
-        if not self.cond < METRIC_COND_MAX:
-            raise DesignError(
-                f"(A, B) is not (numerically) controllable: the reachability matrix has condition number "
-                f"{self.cond:.2e} in scaled coordinates, so the reachability metric is undefined; use "
-                f"metric='given' (Frobenius in the given coordinates) or remove the uncontrollable modes"
-            )
-        self.L_inv = L_inv
+        self._alphas: dict[tuple[float, float], Constraint] = {}
+
+    def _krylov(self) -> np.ndarray:
+        n, A_s = self.n, self.A_s
+        L = np.empty((n, n), order="F")  # contiguous columns to write into, and what LAPACK takes
+        # input scaling by a power of two: exact, and leaves the argmin unchanged
+        np.multiply(self.b_s, 2.0 ** -round(math.log2(float(self.b_s @ self.b_s)) / 2), out=L[:, 0])
+        for k in range(1, n):
+            np.matmul(A_s, L[:, k - 1], out=L[:, k])
+        return L
 
     def constraint(self, alpha: float, rcond_min: float = SINGULAR_RCOND) -> "Constraint":
         """The eigenvalue constraint at ``alpha`` (cached)."""
@@ -251,65 +219,57 @@ class Plant:
         return con
 
     def metric_weight(self, Qd: np.ndarray) -> np.ndarray:
-        """``Xd = L' Qd L`` (``= L_s' (T Qd T) L_s`` exactly: ``T`` is powers of two), symmetrised."""
-        L = self.L
-        Xd = L.T.dot(Qd).dot(L)
-        Xd += Xd.T
-        Xd *= 0.5
-        return Xd
+        """``Xd = L_s' (T Qd T) L_s``, symmetrised."""
+        Xd = self.L_s.T @ (Qd * self.TT) @ self.L_s
+        return 0.5 * (Xd + Xd.T)
 
 
-def _singular(plant: Plant, z: float, name: str, rc: float) -> InputError:
-    """The error for ``z I - A`` (numerically) singular (see :class:`Constraint`)."""
-    gap = float(np.min(np.abs(_lapack.eigvals(plant.A_s) - z)))
-    return InputError(
-        f"{name} = {z:.12g} is an eigenvalue of A (|z - lambda(A)| / ||A|| = "
-        f"{gap / max(plant.norm1, abs(z)):.2e}; zI - A has reciprocal condition {rc:.2e} in scaled "
-        f"coordinates); Phi(z) = (zI - A)^-1 B is not defined there, so the preset-eigenvalue LQR "
-        f"design does not apply: choose another alpha"
-    )
+def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
+    """``(z I - A_s)^-1 b_s``, refusing a (numerically) singular ``z I - A_s``.
+
+    The condition estimate uses ``||A_s||_1 + |z| >= ||z I - A_s||_1``: it can
+    only make the test stricter, and only where ``A_s`` is close to ``z I``.
+    """
+    f, piv, info = _lapack.lu(z * _identity(plant.n) - plant.A_s)
+    rc = 0.0 if info else _lapack.rcond(f, plant.norm1 + abs(z))
+    if rc <= rcond_min:
+        gap = float(np.min(np.abs(_lapack.eigvals(plant.A_s) - z)))
+        raise InputError(
+            f"{name} = {z:.12g} is an eigenvalue of A (|z - lambda(A)| / ||A|| = "
+            f"{gap / max(plant.norm1, abs(z)):.2e}; zI - A has reciprocal condition {rc:.2e} in scaled "
+            f"coordinates); Phi(z) = (zI - A)^-1 B is not defined there, so the preset-eigenvalue LQR "
+            f"design does not apply: choose another alpha"
+        )
+    return _lapack.lu_solve(f, piv, plant.b_s)
 
 
 class Constraint:
     """``R + Phi(1/alpha)' Q Phi(alpha) = 0`` for one plant and ``alpha``: ``<W, X> = -R`` in ``z``.
 
     ``vs, ws`` are ``Phi(alpha), Phi(1/alpha)`` in scaled coordinates and
-    ``VW_s`` those two columns (``VWt`` the rows), ``VW_z`` the same in metric coordinates,
-    ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, ``U`` the factor of
-    ``W / ||W||_F = U diag(1, -1) U'`` and ``W_hat`` that matrix.
+    ``VW_s`` those two columns, ``VW_z`` the same in metric coordinates,
+    ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, and ``U`` the factor of
+    ``W / ||W||_F = U diag(1, -1) U'``.
     """
 
-    __slots__ = ("plant", "alpha", "vs", "ws", "VWt", "VW_s", "VW_z", "AB", "U", "W_hat", "w_norm", "_gram")
+    __slots__ = ("plant", "alpha", "vs", "ws", "VW_s", "VW_z", "AB", "U", "w_norm", "_gram")
 
     def __init__(self, plant: Plant, alpha: float, rcond_min: float = SINGULAR_RCOND) -> None:
         self.plant, self.alpha = plant, alpha
-        VWt = self.VWt = np.empty((2, plant.n))
-        eye, A_s, b_s = _identity(plant.n), plant.A_s, plant.b_s
-        for row, z, name in ((0, alpha, "alpha"), (1, 1.0 / alpha, "1/alpha")):
-            # Phi(z) = (z I - A_s)^-1 b_s, refused where z I - A_s is (numerically) singular: reciprocal
-            # condition 1 / (||z I - A_s||_1 ||(z I - A_s)^-1||_1) from the inverse (exact, and cheaper here
-            # than LAPACK's estimate, which can only be larger), with ||A_s||_1 + |z| >= ||z I - A_s||_1
-            # (that can only make the test stricter, and only where A_s is close to z I)
-            M = eye * z
-            M -= A_s
-            f, piv, VWt[row], info = _dgesv(M, b_s)
-            inv, info = _dgetri(f, piv) if info == 0 else (None, 1)
-            rc = 0.0 if info else 1.0 / ((plant.norm1 + abs(z)) * float(_dlange("1", inv)))
-            if not rc > rcond_min:
-                raise _singular(plant, z, name, rc)
-        self.vs, self.ws = VWt
-        self.VW_s = VWt.T
-        VW_z = self.VW_z = plant.L_inv.dot(self.VW_s)
-        (aa, ab), (_, bb) = VW_z.T.dot(VW_z).tolist()
+        self.vs = _phi(plant, alpha, "alpha", rcond_min)
+        self.ws = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
+        VW = self.VW_s = np.empty((plant.n, 2))
+        VW[:, 0], VW[:, 1] = self.vs, self.ws
+        self.VW_z = plant.L_inv @ VW
+        (aa, ab), (_, bb) = (self.VW_z.T @ self.VW_z).tolist()
         self._gram = aa, ab, bb
         self.w_norm = math.sqrt(0.5 * (aa * bb + ab * ab))  # ||sym(a b')||_F
-        self.AB = VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
-        self.U = U = self.AB.dot(_HALVES)
-        self.W_hat = (U * _SIGNS).dot(U.T)
+        self.AB = self.VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
+        self.U = self.AB @ _HALVES
 
     def eigenvalue_bounds(self) -> tuple[float, float]:
         """Smallest and largest eigenvalue of ``W / ||W||_F`` (:func:`sym_rank2_eigenvalues`)."""
-        lo, hi = sym_rank2_eigenvalues(None, None, self._gram)  # type: ignore[arg-type]
+        lo, hi = sym_rank2_eigenvalues(self.VW_z[:, 0], self.VW_z[:, 1], self._gram)
         return lo / self.w_norm, hi / self.w_norm
 
     def infeasible(self, c: float) -> bool:
@@ -322,13 +282,12 @@ class Constraint:
 
     def multiplier_ls(self, Xh: np.ndarray, ch: float) -> float:
         """The least-squares multiplier ``<W_hat, Xh> - ch`` of the normalised problem."""
-        AB = self.AB
-        return float(AB[:, 0].dot(Xh.dot(AB[:, 1]))) - ch
+        return float(self.AB[:, 0] @ (Xh @ self.AB[:, 1])) - ch
 
     def normalised(self, Xd: np.ndarray, c: float) -> tuple[float, np.ndarray, float]:
         """``(s, Xd / s, c / (||W|| s))`` with ``s = max(||Xd||, |c| / ||W||)``."""
         x = Xd.ravel()
-        s = max(math.sqrt(float(x.dot(x))), abs(c) / self.w_norm)
+        s = max(math.sqrt(float(x @ x)), abs(c) / self.w_norm)
         return s, Xd * (1.0 / s), c / (self.w_norm * s)
 
 
@@ -340,188 +299,128 @@ class Constraint:
 def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.ndarray) -> float:
     """``r'(lam)`` (module docstring) from the eigenvalues ``d`` (ascending, ``d[:k] <= 0 < d[k:]``) and ``P = V'U``.
 
-    ``dl`` is ``d`` as Python floats; ``W = U diag(s) U'`` with ``s = +-1``
-    (the signs of its eigenvalues; :func:`dual_newton` normalises ``W``);
-    ``Wt = P diag(s) P'`` is used blockwise, never formed whole.
+    ``dl`` is ``d`` as Python floats; ``W = U diag(s) U'``; ``Wt = P diag(s) P'``
+    is used blockwise, never formed whole.
     """
-    n = len(dl)
+    n = d.size
     if k == n:
         return 0.0
-    Pp = P[k:]
-    G = Pp.T.dot(Pp)  # ||Pp S Pp'||_F^2 = trace((S G)^2), G = Pp'Pp
-    if G.shape == (2, 2):  # the rank-2 W, in Python floats
-        (g0, g1), (_, g3) = G.tolist()
-        s0, s1 = s.tolist()
-        s_pp = g0 * g0 + 2.0 * (s0 * s1) * (g1 * g1) + g3 * g3
+    Psp = P[k:] * s
+    G = Psp.T @ P[k:]
+    if G.shape == (2, 2):  # ||Pp S Pp'||_F^2 = trace((S Pp'Pp)^2), in Python floats for the rank-2 W
+        g0, g1, g2, g3 = G.ravel().tolist()
+        s_pp = g0 * g0 + 2.0 * g1 * g2 + g3 * g3
     else:
-        SG = G * s
-        s_pp = float(SG.ravel().dot(SG.T.ravel()))
+        s_pp = float(np.vdot(G, G.T))
     if k == 0:
         return -s_pp
     dp = d[k:, None]
-    den = dp - d[:k]
-    Dm = dp / den
+    Dm = dp / (dp - d[:k])
     noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
     if dl[k] - dl[k - 1] <= noise:  # the smallest d_i - d_j of the (P, N) block (d ascending)
+        den = dp - d[:k]
         Dm[den <= noise] = 0.5
-    Wpn = (Pp * s).dot(P[:k].T)  # the (P, N) block of Wt
+    Wpn = Psp @ P[:k].T  # the (P, N) block of Wt
     Wpn *= Wpn
-    return -(s_pp + 2.0 * float(Dm.ravel().dot(Wpn.ravel())))
+    return -(s_pp + 2.0 * float(Dm.ravel() @ Wpn.ravel()))  # (np.vdot costs 1.9 us in dispatch here)
 
 
-def _rank2_derivative(dl: list[float], Pa: list[float], Pb: list[float], k: int, g: tuple[float, float, float],
-                      s0: float, s1: float) -> float:
-    """:func:`_derivative` for a rank-2 ``W`` in Python floats (``Pa, Pb`` the columns of ``P``, ``g`` its sums).
+def _linear_finish(
+    d: np.ndarray, V: np.ndarray, P: np.ndarray, s: np.ndarray, step: float, tol: float
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The solution at ``lam + step`` from the eigendecomposition at ``lam``, when first order is exact.
 
-    ``g = (sum a_i^2, sum a_i b_i, sum b_i^2)`` over ``i in P`` (rows ``[a_i, b_i]`` of
-    ``P``), so ``||Wt_PP||_F^2 = g0^2 + 2 s0 s1 g1^2 + g3^2``; the ``(P, N)`` block is
-    summed pair by pair. For the sizes this engine sees this is 2-3 times
-    faster than the numpy form (8 states: 2.3-4 us against 7.7-8.4 us, measured);
-    :func:`dual_newton` sums the same terms inline when no eigenvalues tie, and
-    uses the numpy form above :data:`_PAIRS_PY` pairs.
+    ``Xh - (lam + step) W`` moves every eigenvalue by at most ``|step|``
+    (``||W||_2 <= 1``), eigenvalue ``i`` by at most ``|step| ||P_i||^2``.
+    Eigenvalues within ``2|step|`` of zero must be inert: ``|d_i| + |step| ||P_i||^2 <= tol``
+    (rounding-level eigenvalues of the common null space of ``Xd`` and ``W``,
+    as with a rank-deficient ``Qd``); they are left out. The others cannot
+    change sign, and if the second-order terms, at most
+    ``step^2 / (2 m)`` with ``m`` their smallest ``|d|``, are below the
+    rounding level ``tol``, the projection is the first-order update: basis
+    ``V_P + V_N C`` (``C_ij = -step Wt_ij / (d_j - d_i)``) and
+    ``E = diag(d_P) - step Wt_PP``. Returns ``(basis, E)`` or None.
     """
-    n = len(dl)
-    if k == n:
-        return 0.0
-    g0, g1, g3 = g
-    s_pp = g0 * g0 + 2.0 * (s0 * s1) * (g1 * g1) + g3 * g3
-    if k == 0:
-        return -s_pp
-    negative = list(zip(dl[:k], Pa[:k], Pb[:k]))
-    cross = 0.0
-    noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
-    for di, a, b in zip(dl[k:], Pa[k:], Pb[k:]):
-        for dj, aj, bj in negative:
-            t = s0 * (a * aj) + s1 * (b * bj)
-            den = di - dj
-            # ties: the one-sided divided difference 1/2 (as _derivative)
-            cross += (0.5 if den <= noise else di / den) * (t * t)
-    return -(s_pp + 2.0 * cross)
+    n, reach = d.size, 2.0 * abs(step)
+    k0, k1 = int(d.searchsorted(-reach, "right")), int(d.searchsorted(reach, "left"))
+    if k1 == n:
+        return None
+    if k1 > k0:
+        Pn = P[k0:k1]
+        if float((abs(d[k0:k1]) + abs(step) * (Pn * Pn).sum(1)).max()) > tol:
+            return None
+    m = float(d[k1]) if k0 == 0 else min(float(d[k1]), -float(d[k0 - 1]))
+    if not step * step <= m * tol:
+        return None
+    Psp = P[k1:] * s
+    E = Psp @ P[k1:].T
+    E *= -step
+    E += _identity(n - k1) * d[k1:]
+    if k1 == 0:
+        return V, E
+    Wpn = Psp @ P[:k1].T
+    dp = d[k1:, None]
+    return V[:, k1:] + V[:, :k1] @ ((-step) * Wpn / (dp - d[:k1])).T, E
 
 
 def dual_newton(
-    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER,
-    W: np.ndarray | None = None,
+    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER
 ) -> tuple[float, np.ndarray, np.ndarray, int]:
     """Root of ``r(lam) = <W, Proj_PSD(Xh - lam W)> - ch`` for ``W = U diag(s) U'`` with ``||W||_F = 1``.
 
-    ``s`` holds the signs (+-1) of ``W``'s nonzero eigenvalues; ``W`` may be
-    passed formed. Returns ``(lam, basis, E, iterations)``: the solution is
-    ``basis diag(E) basis'`` (``E`` the positive eigenvalues of the best
-    iterate); ``iterations`` counts eigendecompositions.
+    Returns ``(lam, basis, E, iterations)``: the solution is
+    ``basis E basis'`` with ``E`` the positive eigenvalues (1-D) of the best
+    iterate, or a small positive definite matrix after the first-order finish
+    (:func:`_linear_finish`); ``iterations`` counts eigendecompositions.
 
     Raises
     ------
     InfeasibleError
         The one-sided search passes ``|lam| > 1e30``: the constraint is only
         approached asymptotically.
-    NumericalError
-        LAPACK's symmetric eigensolver failed.
     """
     n = Xh.shape[0]
     tol_scale = _DUAL_ULPS * n * EPS
-    # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
-    # bounds it (bound0 + bound1 |lam|), and the exact sum is needed only where |r| comes near it
-    bound1 = tol_scale * math.sqrt(n)
-    bound0 = bound1 + tol_scale * abs(ch)
-    tie_scale = _TIE_ULPS * n * EPS
-    if W is None:
-        W = (U * s).dot(U.T)
-    sl = s.tolist()
-    # a rank-2 W with one eigenvalue of each sign (every LQR constraint): r and r' in Python floats,
-    # with Wt_ij = sign (a_i a_j - b_i b_j) for the rows [a_i, b_i] of P = V'U
-    fast = len(sl) == 2 and sl[0] == -sl[1]
-    sign = sl[0]
+    root_n = math.sqrt(n)
+    W = (U * s) @ U.T
     lo, hi, step = -math.inf, math.inf, 0.0
     best: tuple | None = None
-    prev: tuple | None = None
     it = 0
+    eigh = _lapack.eigh
     for it in range(1, maxiter + 1):
-        M = W * -lam
-        M += Xh  # Xh - lam W, rounded the same way
-        d, V, info = _dsyevd(M)
-        if info:
-            raise _lapack.eigh_failed(info)
-        dl = d.tolist()
-        k = bisect_right(dl, 0.0)  # d ascending: d[:k] <= 0 < d[k:]
-        P = V.T.dot(U)
-        pairs = False
-        if fast:  # <W, X(lam)> = sum_P d_i Wt_ii, the sums of P_P'P_P and the (P, N) sum of r' in one pass
-            Pf = P.ravel().tolist()
-            rw = g0 = g1 = g3 = cross = 0.0
-            pairs = 0 < k < n and k * (n - k) <= _PAIRS_PY and dl[k] - dl[k - 1] > tie_scale * max(-dl[0], dl[-1])
-            if pairs and k == 1:  # the common case: one nonpositive eigenvalue
-                d0, a0, b0 = dl[0], Pf[0], Pf[1]
-                for di, a, b in zip(dl[1:], Pf[2::2], Pf[3::2]):
-                    aa, bb = a * a, b * b
-                    rw += di * (aa - bb)
-                    g0 += aa
-                    g1 += a * b
-                    g3 += bb
-                    t = a * a0 - b * b0
-                    cross += di * (t * t / (di - d0))
-            else:
-                negative = list(zip(dl[:k], Pf[0:2 * k:2], Pf[1:2 * k:2])) if pairs else ()
-                for di, a, b in zip(dl[k:], Pf[2 * k::2], Pf[2 * k + 1::2]):
-                    aa, bb = a * a, b * b
-                    rw += di * (aa - bb)
-                    g0 += aa
-                    g1 += a * b
-                    g3 += bb
-                    if pairs:
-                        acc = 0.0
-                        for dj, aj, bj in negative:
-                            t = a * aj - b * bj
-                            acc += t * t / (di - dj)
-                        cross += di * acc
-            r = sign * rw - ch
-        else:
-            Pp = P[k:]
-            r = float(d[k:].dot((Pp * Pp).dot(s))) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
+        d, V = eigh(Xh - lam * W)
+        k = int(d.searchsorted(0.0, "right"))  # d ascending: d[:k] <= 0 < d[k:]
+        P = V.T @ U
+        r = float(d[k:] @ ((P[k:] * P[k:]) @ s)) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
         if best is None or abs(r) < abs(best[0]):
             best = (r, lam, d, V, k)
-        if abs(r) <= bound0 + bound1 * abs(lam) and abs(r) <= tol_scale * (sum(map(abs, dl)) + abs(ch)):
+        # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
+        # bounds it, and the exact sum is needed only where |r| or the last step come near it
+        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs(ch))
+        dl = d.tolist()
+        tol = tol_scale * (sum(map(abs, dl)) + abs(ch)) if abs(r) <= bound else None
+        if tol is not None and abs(r) <= tol:
             break
         if r > 0:
             lo = lam
         else:
             hi = lam
-        if hi - lo <= _BRACKET_ULPS * EPS * max(abs(lo), abs(hi)):  # (inf - finite is never below)
+        if hi - lo < math.inf and hi - lo <= _BRACKET_ULPS * EPS * max(abs(lo), abs(hi)):
             break
-        if pairs:
-            dr = -(g0 * g0 - 2.0 * (g1 * g1) + g3 * g3 + 2.0 * cross)
-        elif fast and k * (n - k) <= _PAIRS_PY:
-            dr = _rank2_derivative(dl, Pf[::2], Pf[1::2], k, (g0, g1, g3), sign, -sign)
-        else:
-            dr = _derivative(d, dl, k, P, s)
+        dr = _derivative(d, dl, k, P, s)
         new, step = _next_multiplier(lam, r, dr, lo, hi, step)
-        if prev is not None and dr < 0 and new == lam - r / dr and prev[3] == k:
-            # two Newton points on one smooth piece (same active set): the cubic Hermite model of the
-            # inverse lam(r) through both is a higher-order step (fewer eigendecompositions, module docstring)
-            cand = _hermite_root(prev[0], prev[1], prev[2], lam, r, dr)
-            if lo < cand < hi:
-                new = cand
-        prev = (lam, r, dr, k) if dr < 0 else None
+        step_ = new - lam
+        # a Newton step (not bisection) short enough for first order (dl^2 <= m tol needs at least
+        # dl^2 <= max|d| bound): finish it without another eigendecomposition if that is exact
+        if dr < 0 and new == lam - r / dr and step_ * step_ <= max(-dl[0], dl[-1]) * bound:
+            if tol is None:
+                tol = tol_scale * (sum(map(abs, dl)) + abs(ch))
+            face = _linear_finish(d, V, P, s, step_, tol)
+            if face is not None:
+                return new, face[0], face[1], it
         lam = new
     _, lam, d, V, k = best  # type: ignore[misc]
     return lam, V[:, k:], d[k:], it
-
-
-def _hermite_root(l0: float, r0: float, d0: float, l1: float, r1: float, d1: float) -> float:
-    """``lam(0)`` for the cubic Hermite interpolant of the inverse function ``lam(r)``.
-
-    Through ``(r0, l0)`` and ``(r1, l1)`` with slopes ``1/d0``, ``1/d1``
-    (``d = r'(lam) < 0``); exact when ``lam(r)`` is a cubic. NaN when
-    ``r0 == r1``.
-    """
-    h = r1 - r0
-    if h == 0:
-        return math.nan
-    t = -r0 / h
-    t2 = t * t
-    t3 = t2 * t
-    return ((2.0 * t3 - 3.0 * t2 + 1.0) * l0 + (t3 - 2.0 * t2 + t) * (h / d0)
-            + (3.0 * t2 - 2.0 * t3) * l1 + (t3 - t2) * (h / d1))
 
 
 def _next_multiplier(lam: float, r: float, dr: float, lo: float, hi: float, step: float) -> tuple[float, float]:
@@ -543,13 +442,19 @@ def _next_multiplier(lam: float, r: float, dr: float, lo: float, hi: float, step
 
 
 def face_factor(basis: np.ndarray, E: np.ndarray) -> np.ndarray:
-    """``F`` with ``F F' = basis diag(E) basis'`` (``E`` the positive eigenvalues of :func:`dual_newton`)."""
-    return basis * np.sqrt(E)
+    """``F`` with ``F F' = basis E basis'`` (``E`` 1-D: diagonal; else symmetric PSD: Cholesky, or clipped eigenvalues)."""
+    if E.ndim == 1:
+        return basis * np.sqrt(E)
+    chol = _lapack.cholesky(E)
+    if chol is not None:
+        return basis @ chol
+    e, U = _lapack.eigh(0.5 * (E + E.T))
+    return (basis @ U) * np.sqrt(np.maximum(e, 0.0))
 
 
 def _gram(Z: np.ndarray) -> np.ndarray:
-    """``Z Z'``, exactly symmetric (numpy computes ``Z.dot(Z.T)`` with BLAS ``syrk`` and mirrors it)."""
-    return Z.dot(Z.T)
+    Q = Z @ Z.T
+    return 0.5 * (Q + Q.T)
 
 
 # --------------------------------------------------------------------------
@@ -579,73 +484,72 @@ def solve_constrained(
         )
     s, Xh, ch = con.normalised(Xd, -R)
     lam0 = con.multiplier_ls(Xh, ch) if start is None else start
-    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter, con.W_hat)
-    E *= s
-    return _polish_face(con, basis, E, R), lam * s / con.w_norm, lam, it
+    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter)
+    return _polish_face(con, basis, E * s, R), lam * s / con.w_norm, lam, it
 
 
 def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np.ndarray:
-    """``Q_s = Zb E Zb'`` on the face of the solution, ``E`` moved along ``sym(a b')`` until ``R + w'Qv = 0``.
+    """``Q_s = Zb E Zb'`` on the face of the solution, ``E`` moved along ``Vp' W Vp`` until ``R + w'Qv = 0``.
 
-    ``Vp`` spans the active eigenspace (metric coordinates) and ``E`` (1-D)
-    is the solution there; ``Zb = L_s^-T Vp`` maps the face to scaled
-    coordinates, where the constraint ``R + b'E a = 0`` (``a, b = Zb' vs,
-    Zb' ws``) is evaluated accurately. The constraint is linear in ``E`` with
-    gradient ``sym(a b')`` (``= Vp' W Vp`` up to the rounding of ``L_s^-1``),
-    so one exact step along it fixes it (on the benchmark's problems and 200
-    random ones the residual was within :data:`_POLISH_ULPS` after it every
-    time); a step that would leave the PSD cone (no Cholesky factor) is not taken.
+    ``Vp`` spans the active eigenspace (metric coordinates) and ``E`` is the
+    solution there (1-D: diagonal); ``Zb = L_s^-T Vp`` maps the face to
+    scaled coordinates, where the constraint ``R + b'E a = 0``
+    (``a, b = Zb' vs, Zb' ws``) is evaluated accurately. The constraint is
+    linear in ``E``, so one exact step along ``M = Vp' W Vp`` fixes it; a
+    step that would leave the PSD cone (no Cholesky factor) is not taken.
     """
-    k = Vp.shape[1]
-    if k == 0:
+    if Vp.shape[1] == 0:
         return np.zeros((con.plant.n, con.plant.n))
-    Zb = con.plant.L_inv.T.dot(Vp)
-    ab = con.VWt.dot(Zb)
-    a, b = ab  # Zb' vs, Zb' ws
-    Ea = E * a
-    delta = R + float(b.dot(Ea))
-    if abs(delta) <= _POLISH_ULPS * EPS * (R + float(abs(b).dot(abs(Ea)))):
-        return _gram(Zb * np.sqrt(E))
-    (aa, a_b), (_, bb) = ab.dot(ab.T).tolist()
-    dD = 0.5 * (a_b * a_b + aa * bb)  # b' sym(a b') a
+    Zb = con.plant.L_inv.T @ Vp
+    ab = Zb.T @ con.VW_s
+    a, b = ab[:, 0], ab[:, 1]
+    diagonal = E.ndim == 1
+    Ea = E * a if diagonal else E @ a
+    delta = R + float(b @ Ea)
+    tol = _POLISH_ULPS * EPS * (R + float(abs(b) @ (abs(Ea) if diagonal else abs(E) @ abs(a))))
+    if abs(delta) <= tol:
+        return _gram(face_factor(Zb, E))
+    al_be = Vp.T @ con.VW_z
+    al, be = al_be[:, 0], al_be[:, 1]
+    dD = 0.5 * (float(b @ al) * float(be @ a) + float(b @ be) * float(al @ a))  # b' M a
     if dD == 0 or not math.isfinite(dD):
-        return _gram(Zb * np.sqrt(E))
-    E_new = a[:, None] * b
-    E_new += E_new.T
-    E_new *= -0.5 * delta / dD  # - (delta / dD) sym(a b')
-    E_new.ravel()[:: k + 1] += E
-    chol = _lapack.cholesky(E_new)
-    if chol is None:  # the step would leave the face: keep the (PSD) solution as it is
-        return _gram(Zb * np.sqrt(E))
-    return _gram(Zb.dot(chol))
-
-
-def constraint_residual(con: Constraint, Q_s: np.ndarray, R: float) -> float:
-    """``|R + ws' Q_s vs| / (R + |ws|' |Q_s| |vs|)``: the constraint's relative residual in scaled coordinates."""
-    VWt = con.VWt
-    aV = abs(VWt)
-    return (abs(R + float(Q_s.dot(VWt[0]).dot(VWt[1])))
-            / (R + float(abs(Q_s).dot(aV[0]).dot(aV[1]))))
+        return _gram(face_factor(Zb, E))
+    M = al_be @ al_be[:, ::-1].T
+    M = 0.25 * (M + M.T)  # sym(al be')
+    if diagonal:
+        E = _identity(E.size) * E
+    factor = None
+    for _ in range(_POLISH_STEPS):
+        E_new = E - (delta / dD) * M
+        chol = _lapack.cholesky(E_new)
+        if chol is None:
+            break  # the step would leave the face: keep the last (still PSD) solution
+        E, factor = E_new, Zb @ chol
+        delta = R + float(b @ (E @ a))
+        if abs(delta) <= tol:
+            break
+    return _gram(face_factor(Zb, E) if factor is None else factor)
 
 
 def solve_least_squares(con: Constraint, Xd: np.ndarray, R: float) -> tuple[np.ndarray, float, float]:
     """Nearest symmetric ``Q`` on the constraint (closed form): ``(Q_s, multiplier, normalised multiplier)``."""
     s, Xh, ch = con.normalised(Xd, -R)
     lam = con.multiplier_ls(Xh, ch)
-    W = con.AB.dot(con.AB[:, ::-1].T)  # a b' + b a' = 2 W_hat
+    W = con.AB @ con.AB[:, ::-1].T  # a b' + b a' = 2 W_hat
     X = (Xh - (0.25 * lam) * (W + W.T)) * s
     Li = con.plant.L_inv
-    Q_s = Li.T.dot(X).dot(Li)
+    Q_s = Li.T @ X @ Li
     Q_s = 0.5 * (Q_s + Q_s.T)
     # the z-problem is solved to rounding relative to ||Xd||, and mapping back through L_s^-1
     # (condition number cond(L_s)) loses more; exact steps along the constraint normal
     # (D_s = sym(vt wt')) restore R + w'Qv = 0 to rounding in the scaled coordinates
-    vt, wt = con.VW_z.T.dot(Li)  # rows: (Li' vz)', (Li' wz)'
+    vw_t = Li.T @ con.VW_z
+    vt, wt = vw_t[:, 0], vw_t[:, 1]
     vs, ws = con.vs, con.ws
-    dD = 0.5 * (float(ws.dot(vt)) * float(wt.dot(vs)) + float(ws.dot(wt)) * float(vt.dot(vs)))
+    dD = 0.5 * (float(ws @ vt) * float(wt @ vs) + float(ws @ wt) * float(vt @ vs))
     for _ in range(_POLISH_STEPS):
-        delta = R + float(ws.dot(Q_s.dot(vs)))
-        if abs(delta) <= _POLISH_ULPS * EPS * (R + float(abs(ws).dot(abs(Q_s).dot(abs(vs))))):
+        delta = R + float(ws @ (Q_s @ vs))
+        if abs(delta) <= _POLISH_ULPS * EPS * (R + float(abs(ws) @ (abs(Q_s) @ abs(vs)))):
             break
         if dD == 0 or not math.isfinite(dD):
             break

@@ -153,8 +153,7 @@ def tang_constraint(A: Any, B: Any, alpha: float, *, tol: float = engine.SINGULA
 
 def _tang(con: engine.Constraint) -> TangConstraint:
     T = con.plant.T
-    v, w = con.VWt * T
-    return TangConstraint(alpha=con.alpha, v=v, w=w, T=T)
+    return TangConstraint(alpha=con.alpha, v=con.vs * T, w=con.ws * T, T=T)
 
 
 @dataclass(frozen=True, repr=False)
@@ -312,16 +311,17 @@ def _solve(plant: engine.Plant, Qd: np.ndarray, alpha: float, R: float, method: 
         Q_s, mult, mult_h, its = engine.solve_constrained(con, Xd, R, start)
     else:
         (Q_s, mult, mult_h), its = engine.solve_least_squares(con, Xd, R), 0
-    L_s = plant.L_s
-    D = L_s.T.dot(Q_s).dot(L_s)
-    D -= Xd
+    L_s, T = plant.L_s, plant.T
+    D = L_s.T @ Q_s @ L_s - Xd
     D, x = D.ravel(), Xd.ravel()
-    dist, nxd = math.sqrt(float(D.dot(D))), math.sqrt(float(x.dot(x)))
+    dist, nxd = math.sqrt(float(D @ D)), math.sqrt(float(x @ x))
+    vs, ws = con.vs, con.ws
+    resid = abs(R + float(ws @ (Q_s @ vs))) / (R + float(abs(ws) @ (abs(Q_s) @ abs(vs))))
     return WeightSolution(
         Q=Q_s / plant.TT, Qd=Qd, R=R, alpha=alpha, method=method, metric=plant.metric,
         multiplier=mult, distance=dist, relative_distance=dist / nxd if nxd > 0 else None,
-        constraint_residual=engine.constraint_residual(con, Q_s, R), iterations=its, L=plant.L.copy(),
-        metric_condition=plant.cond, constraint=_tang(con), start=mult_h,
+        constraint_residual=resid, iterations=its, L=L_s * T[:, None], metric_condition=plant.cond,
+        constraint=_tang(con), start=mult_h,
     )
 
 

@@ -16,6 +16,11 @@
    the next two corrections is at most :data:`CONTRACTION_MAX` (it is 1/4 at a
    double root, where Newton converges only linearly: CAREX 11, whose
    refinement drifts to poles 4e-8 inside while the exact ones are at +-i).
+   The second correction (one more Lyapunov / Stein solve) is computed only
+   where the a-priori bound ``q <= ||Omega^-1|| beta ||dX||``
+   (:func:`_contraction_bound`) does not already put the ratio
+   :data:`PROBE_SAFETY` times below the limit; the first correction is the
+   refinement's own last one, not solved again.
 
 A large condition number of ``X`` is not a reason to refuse: the badly
 scaled thesis plants have 1e10 ... 1e33, with accurate solutions. It is
@@ -50,6 +55,11 @@ CONTRACTION_MAX = 0.1
 #: The ill-conditioning hint is added when ``kappa(Omega) eps`` exceeds this: the Newton
 #: corrections then carry at most two correct digits.
 HINT_KAPPA_EPS = 1e-2
+#: The contraction probe (a second Stein / Lyapunov solve) is skipped when the a-priori bound
+#: ``q <= ||Omega^-1|| beta ||dX||`` (see :func:`_contraction`) is below ``CONTRACTION_MAX`` by this
+#: factor: ``||Omega^-1||`` is a power-iteration estimate (a lower bound, within ~2 of the true norm on
+#: the thesis and CAREX/DAREX problems), and 1e4 leaves room for an estimate 1000x too low.
+PROBE_SAFETY = 1e4
 
 
 class Checked(NamedTuple):
@@ -120,7 +130,10 @@ def _contraction(s: Scaled, cand: Candidate, discrete: bool) -> Contraction:
         return Contraction(np.inf, np.full_like(cand.X, np.inf), GiBh, np.inf)
     inv = op.inverse_norm()
     with np.errstate(all="ignore"):
-        dX = op.solve(-ev.Res)
+        dX = cand.dX if cand.dX is not None else op.solve(-ev.Res)  # the refinement's last correction
+        bound = _contraction_bound(s, cand, dX, GiBh, inv, discrete)
+        if bound * PROBE_SAFETY <= CONTRACTION_MAX:
+            return Contraction(float(bound), dX, GiBh, inv)
         if discrete:
             EB = dX @ s.B
             M = ev.G + s.B.conj().T @ EB
@@ -131,6 +144,30 @@ def _contraction(s: Scaled, cand: Candidate, discrete: bool) -> Contraction:
     ndx, nd2 = float(np.linalg.norm(dX)), float(np.linalg.norm(dX2))
     q = 0.0 if nd2 == 0 else (nd2 / ndx if ndx > 0 else np.inf)
     return Contraction(q if np.isfinite(q) else np.inf, dX, GiBh, inv)
+
+
+def _contraction_bound(s: Scaled, cand: Candidate, dX: np.ndarray, GiBh: np.ndarray, inv: float,
+                       discrete: bool) -> float:
+    """A-priori bound of the contraction factor: ``q <= ||Omega^-1|| ||W|| / ||dX|| <= ||Omega^-1|| beta ||dX||``.
+
+    ``W`` is quadratic in ``dX``: ``||dX G_B dX|| <= ||B|| ||G^-1 B^H|| ||dX||^2`` (CARE) and
+    ``||Ac^H dX B M^-1 B^H dX Ac|| <= ||Ac||^2 ||B||^2 ||M^-1|| ||dX||^2`` (DARE, ``M = G + B^H dX B``,
+    ``||M^-1|| <= ||G^-1|| / (1 - ||G^-1|| ||B||^2 ||dX||)``); Frobenius norms bound the 2-norms.
+    ``inf`` when ``M`` is not safely invertible that way (the probe then runs).
+    """
+    f = np.linalg.norm
+    ndx, nb = float(f(dX)), float(f(s.B))
+    if not (np.isfinite(ndx) and np.isfinite(inv)):
+        return np.inf
+    if discrete:
+        gi = float(f(cand.ev.Gs.inverse()))
+        shrink = 1.0 - gi * nb * nb * ndx
+        if not (np.isfinite(gi) and shrink > 0):
+            return np.inf
+        beta = float(f(cand.ev.Ac)) ** 2 * nb * nb * gi / shrink
+    else:
+        beta = nb * float(f(GiBh))
+    return inv * beta * ndx
 
 
 def _why(s: Scaled, discrete: bool, dual: bool) -> str:

@@ -8,9 +8,12 @@ Relative residual (the number every result reports)::
           rel = ||Res||_F / (2 ||A^H X||_F + ||L^H R^-1 L||_F + ||Q||_F)
 
 :func:`evaluate` forms every product in double-double arithmetic
-(:mod:`dvsc.lti._dd`, exact products), solves for ``G^-1 L`` with two steps
-of iterative refinement, and adds an entrywise bound of what is left
-(product round-off of order 1e-32 and the refinement's remaining error).
+(:mod:`dvsc.lti._dd`, exact products; the DARE's five share two products,
+and with one input the gain solve and ``L^H G^-1 L`` are elementwise), solves
+for ``G^-1 L`` with one or two steps of iterative refinement, and adds an
+entrywise bound of what is left (product round-off of order 1e-32 and the
+refinement's remaining error). :func:`rescaled` maps the evaluation to other
+power-of-two coordinates exactly (the original ones of a scaled problem).
 The reported ``rel`` is ``(||Res|| + ||bound||)(1 + c eps) / den``: an upper
 bound of the exact relative residual of the given (floating-point) ``X``,
 which a 50-digit evaluation confirms in the tests. :func:`floating` is the
@@ -33,6 +36,10 @@ __all__ = ["Evaluation", "GainSolver", "evaluate", "floating"]
 
 #: Up to this many inputs :class:`GainSolver` applies an explicit inverse (see there).
 EXPLICIT_MAX = 32
+#: Iterative-refinement steps of the gain solve ``G^-1 L`` at most; the second only where the first
+#: leaves a residual above the evaluation errors of ``G`` and ``L`` (it does not on the thesis and
+#: CAREX/DAREX problems: one step from a double solve reaches ~eps^2 kappa(G)).
+REFINE_STEPS = 2
 
 
 class GainSolver:
@@ -50,6 +57,9 @@ class GainSolver:
         self.G = G
         self._lu = None
         self._inv: np.ndarray | None = None
+        if G.shape[0] == 1:
+            self._one(G)
+            return
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", sla.LinAlgWarning)
             try:
@@ -63,6 +73,12 @@ class GainSolver:
         if self._lu is not None and m <= EXPLICIT_MAX:
             eye = np.eye(m, dtype=G.dtype)
             self._inv = np.column_stack([sla.lu_solve(self._lu, eye[:, k], check_finite=False) for k in range(m)])
+
+    def _one(self, G: np.ndarray) -> None:
+        """One input (every SISO design): the inverse is a division, no LAPACK call (LU of 1 x 1 is ``g``)."""
+        g = G[0, 0]
+        if np.isfinite(g) and g != 0:
+            self._inv = np.array([[1.0 / g]], dtype=G.dtype)
 
     def __call__(self, rhs: np.ndarray) -> np.ndarray:
         """``G^-1 rhs``."""
@@ -92,6 +108,7 @@ class Evaluation(NamedTuple):
     bound: float  #: Frobenius norm of the entrywise evaluation-error bound (absolute)
     Gs: GainSolver  #: solves with ``G``
     Ebound: np.ndarray  #: the entrywise evaluation-error bound itself
+    terms: tuple = ()  #: ``(weight, matrix)`` of the denominator's terms (module docstring), for :func:`rescaled`
 
 
 def _h(M: np.ndarray) -> np.ndarray:
@@ -112,37 +129,60 @@ def _refined_solve(
     ``dG``, ``dL`` the bounds on ``G``'s and ``L``'s own evaluation errors.
     """
     Gs = GainSolver(_dd.value(G) if isinstance(G, DD) else G)
+    if (G.hi if isinstance(G, DD) else G).shape[0] == 1:  # one input: G K is a scalar times a row (elementwise)
+        Gdd = G if isinstance(G, DD) else _dd.dd(G)
+
+        def times(K: DD) -> DD:
+            return _dd.mul(Gdd, K)
+    else:
+        def times(K: DD) -> DD:
+            return _dd.matmul(G, K)
     K = _dd.dd(Gs(_dd.value(L)))
-    for _ in range(2):
-        r = _dd.add(L, _dd.neg(_dd.matmul(G, K)))
-        K = _dd.add(K, _dd.dd(Gs(_dd.value(r))))
-    r = _dd.add(L, _dd.neg(_dd.matmul(G, K)))
+    r = _dd.add(L, _dd.neg(times(K)))
+    Gi = np.abs(Gs.inverse())
     with np.errstate(invalid="ignore"):
-        err = np.abs(Gs.inverse()) @ (_abs(r) + dL + dG @ _abs(K) + _dd.product_error_bound(G, K))
+        floor = dL + dG @ _abs(K) + _dd.product_error_bound(G, K)  # what no refinement can remove
+        for step in range(REFINE_STEPS):
+            K = _dd.add(K, _dd.dd(Gs(_dd.value(r))))
+            r = _dd.add(L, _dd.neg(times(K)))
+            # stop once the residual's share of the bound is below the evaluation errors' own share
+            if step + 1 < REFINE_STEPS and not np.any(_abs(r) > floor):
+                break
+        err = Gi @ (_abs(r) + dL + dG @ _abs(K) + _dd.product_error_bound(G, K))
     return K, err, Gs
 
 
 def evaluate(A, B, Q, R, N, X, *, discrete: bool) -> Evaluation:
-    """Residual of ``X`` (module docstring), accurate to about 1e-32 relative to its terms."""
+    """Residual of ``X`` (module docstring), accurate to about 1e-32 relative to its terms.
+
+    The DARE's five products share their factors: ``X [A B]`` and then
+    ``[A B]^H (X [A B])`` hold ``A^H X A``, ``B^H X A`` and ``B^H X B`` (two
+    exact products instead of five; the ``A^H X B`` block comes free).
+    """
+    n = A.shape[0]
     AH, BH = _h(A), _h(B)
     NH = _h(N)
     pe = _dd.product_error_bound
-    XB = _dd.matmul(X, B)
-    dXB = pe(X, B)
     if discrete:
-        XA = _dd.matmul(X, A)
-        dXA = pe(X, A)
-        AXA = _dd.matmul(AH, XA)
-        dAXA = np.abs(AH) @ dXA + pe(AH, XA)
-        L = _dd.add(_dd.matmul(BH, XA), _dd.dd(NH))
-        dL = np.abs(BH) @ dXA + pe(BH, XA)
-        G = _dd.add(_dd.matmul(BH, XB), _dd.dd(R))
-        dG = np.abs(BH) @ dXB + pe(BH, XB)
+        Z = np.hstack([A, B])
+        ZH = _h(Z)
+        XZ = _dd.matmul(X, Z)
+        dXZ = pe(X, Z)
+        ZXZ = _dd.matmul(ZH, XZ)
+        dZXZ = np.abs(ZH) @ dXZ + pe(ZH, XZ)
+        AXA = DD(ZXZ.hi[:n, :n], ZXZ.lo[:n, :n])
+        dAXA = dZXZ[:n, :n]
+        L = _dd.add(DD(ZXZ.hi[n:, :n], ZXZ.lo[n:, :n]), _dd.dd(NH))
+        dL = dZXZ[n:, :n]
+        G = _dd.add(DD(ZXZ.hi[n:, n:], ZXZ.lo[n:, n:]), _dd.dd(R))
+        dG = dZXZ[n:, n:]
         K, dK, Gs = _refined_solve(G, L, dG, dL)
         first = _dd.add(AXA, _dd.neg(_dd.dd(X)))
         dfirst = dAXA
         Gd = _dd.value(G)
     else:
+        XB = _dd.matmul(X, B)
+        dXB = pe(X, B)
         AX = _dd.matmul(AH, X)
         dAX = pe(AH, X)
         first = _dd.add(AX, _dd.ctranspose(AX))
@@ -152,7 +192,7 @@ def evaluate(A, B, Q, R, N, X, *, discrete: bool) -> Evaluation:
         K, dK, Gs = _refined_solve(R, L, np.zeros_like(np.abs(R)), dL)
         Gd = R
     LH = _dd.ctranspose(L)
-    LGL = _dd.matmul(LH, K)
+    LGL = _dd.mul(LH, K) if LH.hi.shape[1] == 1 else _dd.matmul(LH, K)  # one input: an outer product
     dLGL = dL.T @ _abs(K) + _abs(LH) @ dK + pe(LH, K)
     Res = _dd.add(_dd.add(first, _dd.neg(LGL)), _dd.dd(Q))
     Rv = _dd.value(Res)
@@ -161,17 +201,45 @@ def evaluate(A, B, Q, R, N, X, *, discrete: bool) -> Evaluation:
     adds = _dd.UNIT * 4.0 * (_abs(first) + _abs(LGL) + np.abs(Q))
     Eb = dfirst + dLGL + adds
     Eb = 0.5 * (Eb + Eb.T)
-    bound = float(np.linalg.norm(Eb))
     Kd = _dd.value(K)
-    lgl = float(np.linalg.norm(_dd.value(LGL)))
-    if discrete:
-        den = float(np.linalg.norm(_dd.value(AXA))) + float(np.linalg.norm(X)) + lgl + float(np.linalg.norm(Q))
-    else:
-        den = 2.0 * float(np.linalg.norm(_dd.value(AX))) + lgl + float(np.linalg.norm(Q))
-    n = A.shape[0]
+    lgl = _dd.value(LGL)
+    terms = (((1.0, _dd.value(AXA)), (1.0, X), (1.0, lgl), (1.0, Q)) if discrete
+             else ((2.0, _dd.value(AX)), (1.0, lgl), (1.0, Q)))
+    rel, bound = _relative(Rv, Eb, terms, n)
+    return Evaluation(Res=Rv, rel=rel, K=Kd, Ac=A - B @ Kd, G=Gd, bound=bound, Gs=Gs, Ebound=Eb, terms=terms)
+
+
+def _relative(Rv: np.ndarray, Eb: np.ndarray, terms: tuple, n: int) -> tuple[float, float]:
+    """``(rel, bound)``: the relative residual bound of the module docstring from its pieces."""
+    bound = float(np.linalg.norm(Eb))
+    den = sum(w * float(np.linalg.norm(M)) for w, M in terms)
     num = (float(np.linalg.norm(Rv)) + bound) * (1.0 + 4.0 * (n + 2) * EPS)
     rel = num / den if den > 0 else (0.0 if num == 0 else np.inf)
-    return Evaluation(Res=Rv, rel=float(rel), K=Kd, Ac=A - B @ Kd, G=Gd, bound=bound, Gs=Gs, Ebound=Eb)
+    return float(rel), bound
+
+
+def rescaled(ev: Evaluation, to_original, n: int) -> float | None:
+    """The relative residual bound of ``ev``'s ``X`` in other coordinates, from ``ev`` itself.
+
+    ``to_original`` maps a scaled Hermitian matrix (the residual, the bound, a
+    denominator term) to the original coordinates, ``c T^-1 M T^-1``. When
+    the scaled problem is an exact power-of-two image of the original one,
+    the residual of the original ``X`` *is* that image of the scaled residual
+    (every term of the equation transforms alike), and the entrywise bound
+    transforms with it, so this is the bound :func:`evaluate` would give in
+    the original coordinates, without a second double-double evaluation.
+    None when a mapped matrix does not map back exactly (over- or underflow):
+    then evaluate there.
+    """
+    mats = [ev.Res, ev.Ebound] + [M for _, M in ev.terms]
+    out = []
+    for M in mats:
+        Mo = to_original(M)
+        if not (np.all(np.isfinite(Mo)) and np.array_equal(to_original.back(Mo), M)):
+            return None
+        out.append(Mo)
+    rel, _ = _relative(out[0], out[1], tuple((w, Mo) for (w, _), Mo in zip(ev.terms, out[2:])), n)
+    return rel
 
 
 def floating(A, B, Q, R, N, X, *, discrete: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -76,6 +76,7 @@ class Candidate(NamedTuple):
     steps: int
     rel0: float  #: relative residual of the start, before refinement
     method: str
+    dX: np.ndarray | None = None  #: that correction itself, ``Omega^-1(-Res)`` (certify reuses it)
 
 
 def _hermitize(X: np.ndarray) -> np.ndarray:
@@ -243,7 +244,8 @@ def refine(s: Scaled, X: np.ndarray, *, discrete: bool, method: str) -> Candidat
     X = _hermitize(np.asarray(X))
     ev = evaluate(s.A, s.B, s.Q, s.R, s.N, X, discrete=discrete)
     op, dX, dK = _correction(s, ev, discrete)
-    cand = Candidate(X, ev, op, _ratio(dX, X), _ratio(dK, ev.K, gain_scale(s, ev, X, discrete)), 0, ev.rel, method)
+    cand = Candidate(X, ev, op, _ratio(dX, X), _ratio(dK, ev.K, gain_scale(s, ev, X, discrete)), 0, ev.rel, method,
+                     dX)
     for _ in range(REFINE_MAXIT):
         fe = max(cand.fe_X, cand.fe_K)
         if fe <= FE_DONE or not np.isfinite(fe):
@@ -252,7 +254,7 @@ def refine(s: Scaled, X: np.ndarray, *, discrete: bool, method: str) -> Candidat
         evn = evaluate(s.A, s.B, s.Q, s.R, s.N, Xn, discrete=discrete)
         opn, dXn, dKn = _correction(s, evn, discrete)
         fk = _ratio(dKn, evn.K, gain_scale(s, evn, Xn, discrete))
-        new = Candidate(Xn, evn, opn, _ratio(dXn, Xn), fk, cand.steps + 1, ev.rel, method)
+        new = Candidate(Xn, evn, opn, _ratio(dXn, Xn), fk, cand.steps + 1, ev.rel, method, dXn)
         fen = max(new.fe_X, new.fe_K)
         if not fen < fe:
             break

@@ -45,7 +45,7 @@ from .._tol import EPS, RICCATI_RESIDUAL_MAX, TINY
 from .._validate import as_matrix, as_positive
 from ..errors import InputError, RiccatiError
 from . import _are_checks as checks
-from ._are_residual import evaluate
+from ._are_residual import evaluate, rescaled
 from ._are_certify import Checked, solve_scaled
 from ._are_solve import Candidate, Scaled, scale_problem
 
@@ -227,17 +227,48 @@ def _solve(
     return _result(p, s, cand, chk, discrete)
 
 
+class _ToOriginal:
+    """``M -> c T^-1 M T^-1`` (a quadratic form back in original units) and its inverse ``back``."""
+
+    def __init__(self, s: Scaled):
+        self.sc, self.c = s.scaling, s.c
+
+    def __call__(self, M: np.ndarray) -> np.ndarray:
+        return self.c * self.sc.solution(M)
+
+    def back(self, M: np.ndarray) -> np.ndarray:
+        return self.sc.cost(M) / self.c
+
+
+def _exact_image(p: checks.Problem, s: Scaled) -> bool:
+    """Whether the scaled data map back to the original data bit for bit (powers of two, no under/overflow,
+    and ``Q``, ``R`` Hermitian as given, so that the scaling's symmetrisation changed nothing)."""
+    sc, c = s.scaling, s.c
+    T, S = sc.T, sc.S
+    return bool(
+        np.array_equal(s.A * T[:, None] / T[None, :], p.A)
+        and np.array_equal(s.B * T[:, None] / S[None, :], p.B)
+        and np.array_equal(c * sc.solution(s.Q), p.Q)
+        and np.array_equal(c * s.R / S[:, None] / S[None, :], p.R)
+        and np.array_equal(c * s.N / T[:, None] / S[None, :], p.N)
+    )
+
+
 def _result(p: checks.Problem, s: Scaled, cand: Candidate, chk: Checked, discrete: bool) -> RiccatiSolution:
     sc = s.scaling
     Xo = s.c * sc.solution(cand.X)  # exact: powers of two only
-    ev_o = evaluate(p.A, p.B, p.Q, p.R, p.N, Xo, discrete=discrete)
+    # the original-coordinate residual is the exact image of the scaled one (no second evaluation) when the
+    # scaled problem is the original one in other units bit for bit; else it is evaluated there
+    rel_o = rescaled(cand.ev, _ToOriginal(s), p.A.shape[0]) if _exact_image(p, s) else None
+    if rel_o is None:
+        rel_o = evaluate(p.A, p.B, p.Q, p.R, p.N, Xo, discrete=discrete).rel
     fx, fk = _forward_errors(s, cand, chk, discrete)
     return RiccatiSolution(
         X=Xo,
         K=sc.gain(cand.ev.K),
         poles=np.linalg.eigvals(cand.ev.Ac).astype(complex),
         residual=cand.ev.rel,
-        residual_original=ev_o.rel,
+        residual_original=rel_o,
         residual_initial=cand.rel0,
         newton_steps=cand.steps,
         stability_margin=chk.stability_margin,

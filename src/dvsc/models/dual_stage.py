@@ -41,7 +41,7 @@ from ..errors import InputError
 from ..lti import c2d, c2d_delay
 
 __all__ = ["Actuator", "DualStagePlant", "dual_stage_plant", "actuator_matrices", "example_vcm", "example_pzt",
-           "example_dual_stage", "OUTPUTS", "INPUTS"]
+           "example_dual_stage", "toy_dual_stage", "OUTPUTS", "INPUTS"]
 
 #: Rows of :attr:`DualStagePlant.C`: the head position (measured) and the PZT displacement.
 OUTPUTS = ("position", "pzt")
@@ -502,3 +502,37 @@ def example_dual_stage(*, ts: float = 25e-6, stroke: float = 0.12, track_pitch: 
     """
     return dual_stage_plant(example_vcm(), example_pzt(), ts=ts, stroke=stroke, track_pitch=track_pitch,
                             output_unit="um")
+
+
+def toy_dual_stage(*, ts: float = 25e-6, stroke: float = 0.12, track_pitch: float = 0.1) -> DualStagePlant:
+    """A small dual-stage plant for quick examples: a VCM rigid body and a one-mode PZT (6 states).
+
+    The VCM is ``1e9 / s^2`` um/A with a 0.4-sample delay, the PZT 20 nm/V in one mode at 25 kHz
+    (damping 0.03, aliasing to 15 kHz at 25 us) with a 0.25-sample delay: the structure of
+    :func:`example_dual_stage` without its flexible VCM modes, so that designs take milliseconds.
+
+    Parameters
+    ----------
+    ts : float
+    stroke, track_pitch : float
+        um.
+
+    Returns
+    -------
+    DualStagePlant
+
+    Raises
+    ------
+    InputError
+        Bad values.
+
+    Examples
+    --------
+    >>> p = toy_dual_stage()
+    >>> p.n, round(p.pzt.dc_gain, 12)
+    (6, 0.02)
+    """
+    w = 2 * math.pi * 25e3
+    vcm = Actuator("vcm", ((1.0e9, 0.0, 0.0),), input_delay=0.4, input_unit="A")
+    pzt = Actuator("pzt", ((0.02 * w * w, 25e3, 0.03),), input_delay=0.25, input_unit="V")
+    return dual_stage_plant(vcm, pzt, ts=ts, stroke=stroke, track_pitch=track_pitch, output_unit="um")

@@ -301,10 +301,10 @@ def dual_target(plant: Any, *, crossover_hz: float, pzt_noise: float = 1.0,
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
-    >>> t = dual_target(example_dual_stage(), crossover_hz=2000.0)
+    >>> from dvsc.models.dual_stage import toy_dual_stage
+    >>> t = dual_target(toy_dual_stage(), crossover_hz=2000.0)
     >>> round(t.crossover / (2 * np.pi), 3), t.H.shape
-    (2000.0, (22, 1))
+    (2000.0, (6, 1))
     """
     fc = as_positive(crossover_hz, "crossover_hz")
     q = as_positive(pzt_noise, "pzt_noise")
@@ -347,9 +347,9 @@ class DualDvscDesign(Result):
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
     >>> d = design_dual_dvsc(p, dual_target(p, crossover_hz=2000.0), setup=s, alphas=[-0.5, -0.6], rho=1e6)
     >>> d.analysis.stable, d.parameters.m
@@ -439,9 +439,9 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
     >>> d = design_dual_dvsc(p, dual_target(p, crossover_hz=2000.0), setup=s, rho=1e6)
     >>> bool(np.allclose(d.parameters.phi, 4.0 * d.sigma_S))

@@ -131,7 +131,8 @@ def _grid(ts: float) -> np.ndarray:
 
 
 def _finish(plant: Any, setup: ServoSetup, settings: DualSettings, d: Any, b: Any, members: Sequence[tuple],
-            rows: dict, searches: tuple, notes: tuple, simulate_steps: int | None, say: Any) -> "DualStageDesign":
+            rows: dict, searches: tuple, notes: tuple, simulate_steps: int | None, say: Any,
+            freq_hz: Any = None) -> "DualStageDesign":
     ctrls = {CONTROLLERS[0]: (d.plant, d.controller), CONTROLLERS[1]: (plant, b)}
     say("analysing the nominal loops")
     nominal, responses = {}, {}
@@ -139,7 +140,7 @@ def _finish(plant: Any, setup: ServoSetup, settings: DualSettings, d: Any, b: An
         loop = dual_loop(pl, k, disturbances=setup.disturbances)
         nominal[c] = mimo_analysis(loop, name=c, track_pitch=setup.track_pitch, output=setup.output,
                                    combine=setup.combine, spectrum=True)
-        responses[c] = dual_responses(loop, _grid(plant.ts))
+        responses[c] = dual_responses(loop, _grid(plant.ts) if freq_hz is None else freq_hz)
     fam = None
     if members:
         todo = {c: (pl, k) for c, (pl, k) in ctrls.items() if len(rows.get(c, ())) != len(members)}
@@ -159,7 +160,7 @@ def _finish(plant: Any, setup: ServoSetup, settings: DualSettings, d: Any, b: An
 
 
 def dual_stage_design(plant: Any, setup: ServoSetup, settings: DualSettings = DualSettings(), *,
-                      members: Sequence[tuple] = (), simulate_steps: int | None = None,
+                      members: Sequence[tuple] = (), simulate_steps: int | None = None, freq_hz: Any = None,
                       progress: Any = None) -> "DualStageDesign":
     """Design and score the dual-stage DVSC and the decoupled baseline (module docstring).
 
@@ -174,6 +175,9 @@ def dual_stage_design(plant: Any, setup: ServoSetup, settings: DualSettings = Du
         The family (bare; :func:`~dvsc.pipeline.dual_family.dual_family`).
     simulate_steps : int, optional
         Scored steps of the stroke-limited runs (default ``setup.simulate_steps``; 0: none).
+    freq_hz : array_like, optional
+        Grid of the frequency responses (default :data:`RESPONSE_POINTS` log points over four decades
+        below Nyquist).
     progress : callable, optional
 
     Returns
@@ -187,9 +191,9 @@ def dual_stage_design(plant: Any, setup: ServoSetup, settings: DualSettings = Du
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1, simulate_steps=256)
     >>> r = dual_stage_design(p, s, DualSettings(crossovers_hz=(2500.0,), baseline_vcm_hz=(800.0,),
     ...                                          baseline_pzt_hz=(2500.0,)))
@@ -203,7 +207,7 @@ def dual_stage_design(plant: Any, setup: ServoSetup, settings: DualSettings = Du
     bs = search_dual_baseline(plant, setup, members=members, **settings.baseline_kwargs())
     rows = {c: s.family_rows for c, s in zip(CONTROLLERS, (ds, bs)) if s.family_rows}
     return _finish(plant, setup, settings, ds.best, bs.best, members, rows, (ds, bs), ds.notes + bs.notes,
-                   simulate_steps, say)
+                   simulate_steps, say, freq_hz)
 
 
 def choice_of(design: "DualStageDesign") -> dict:
@@ -249,9 +253,9 @@ def redesign(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import sensor_noise, force_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
     >>> c = {"dvsc": {"crossover_hz": 2500.0, "pzt_noise": 1.0, "rho": 1e6, "pzt_weight": 0.1,
     ...               "alphas": [-0.5, -0.6]}, "baseline": {"vcm_crossover_hz": 800.0, "pzt_crossover_hz": 2500.0}}
@@ -273,7 +277,7 @@ def redesign(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict
 
 
 def redesigned(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict, *, members: Sequence[tuple] = (),
-               simulate_steps: int | None = None, progress: Any = None) -> "DualStageDesign":
+               simulate_steps: int | None = None, freq_hz: Any = None, progress: Any = None) -> "DualStageDesign":
     """A :class:`DualStageDesign` of the controllers :func:`redesign` rebuilds (the searches hold only the choice)."""
     say = progress or (lambda s: None)
     d, b = redesign(plant, setup, settings, choice)
@@ -285,7 +289,7 @@ def redesigned(plant: Any, setup: ServoSetup, settings: DualSettings, choice: di
 
     searches = (DualSearch(d, d.analysis, pts_d, None, "reused", (), (), pts_d[0]),
                 DualSearch(b, a_b, pts_b, None, "reused", (), (), pts_b[0]))
-    return _finish(plant, setup, settings, d, b, members, {}, searches, (), simulate_steps, say)
+    return _finish(plant, setup, settings, d, b, members, {}, searches, (), simulate_steps, say, freq_hz)
 
 
 def _sim_text(sim: Any) -> str:
@@ -322,7 +326,7 @@ class DualStageDesign(Result):
     ()
     """
 
-    _plot_kind: ClassVar[str | None] = None
+    _plot_kind: ClassVar[str | None] = "dual_design"
 
     settings: DualSettings
     plant: Any = field(repr=False, metadata={"json": False})
@@ -411,7 +415,7 @@ class DualSweep(Result):
     (1, 1)
     """
 
-    _plot_kind: ClassVar[str | None] = None
+    _plot_kind: ClassVar[str | None] = "dual_sweep"
 
     crossover_hz: tuple
     pzt_weight: tuple
@@ -455,9 +459,9 @@ def dual_sweep(plant: Any, setup: ServoSetup, settings: DualSettings, *, crossov
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
     >>> r = dual_sweep(p, s, DualSettings(), crossovers_hz=[2500.0], pzt_weights=[0.1])
     >>> r.shape, r.table["stable"]

@@ -139,10 +139,10 @@ def evaluate_dual_family(members: Sequence[tuple], controllers: dict, setup: Ser
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.design.dual_baseline import tune_dual_baseline
     >>> from dvsc.models.disturbances import sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> b = tune_dual_baseline(p, vcm_crossover_hz=800.0, pzt_crossover_hz=2500.0)
     >>> f = evaluate_dual_family(dual_family(p, temperatures=[("room", 1.0, 1.0)], pzt_gains=[0.95, 1.05]),
     ...                          {"baseline": b}, ServoSetup(disturbances=(sensor_noise(1e-3),), track_pitch=0.1))

@@ -37,10 +37,13 @@ from .dual import (DEFAULT_FLOORS, DEFAULT_INTEGRATOR_HZ, DEFAULT_LAYER_SIGMAS, 
 from .family import MarginFloors
 from .servo_parts import ServoSetup
 
-__all__ = ["feasibility", "DualSearch", "search_dual_dvsc", "search_dual_baseline", "LEVELS"]
+__all__ = ["feasibility", "DualSearch", "search_dual_dvsc", "search_dual_baseline", "LEVELS", "DEFAULT_VCM_DIVISORS",
+           "DEFAULT_PZT_DIVISORS"]
 
 #: The levels of the choice (module docstring), strictest first.
 LEVELS = ("family", "family-stable", "nominal")
+#: The baseline's default crossover grids: the sample rate divided by these (VCM loop, PZT loop).
+DEFAULT_VCM_DIVISORS, DEFAULT_PZT_DIVISORS = (60, 45, 35, 28), (20, 15, 12, 10)
 
 
 def feasibility(a: MimoAnalysis, floors: MarginFloors = DEFAULT_FLOORS,
@@ -229,9 +232,9 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
 
     Examples
     --------
-    >>> from dvsc.models.dual_stage import example_dual_stage
+    >>> from dvsc.models.dual_stage import toy_dual_stage
     >>> from dvsc.models.disturbances import force_noise, sensor_noise
-    >>> p = example_dual_stage()
+    >>> p = toy_dual_stage()
     >>> s = ServoSetup(disturbances=(force_noise(1.5e-4), sensor_noise(1.2e-3)), track_pitch=0.1)
     >>> r = search_dual_dvsc(p, s, crossovers_hz=[2500.0])
     >>> r.n_feasible, r.best.rho, r.level
@@ -318,8 +321,8 @@ def search_dual_baseline(plant: Any, setup: ServoSetup, *, vcm_crossovers_hz: Se
     (800.0, 1)
     """
     fs = 1.0 / plant.ts
-    fv = tuple(vcm_crossovers_hz) if vcm_crossovers_hz is not None else tuple(fs / k for k in (60, 45, 35, 28))
-    fp = tuple(pzt_crossovers_hz) if pzt_crossovers_hz is not None else tuple(fs / k for k in (20, 15, 12, 10))
+    fv = tuple(vcm_crossovers_hz) if vcm_crossovers_hz is not None else tuple(fs / k for k in DEFAULT_VCM_DIVISORS)
+    fp = tuple(pzt_crossovers_hz) if pzt_crossovers_hz is not None else tuple(fs / k for k in DEFAULT_PZT_DIVISORS)
     extra = {} if notch_margin_db is None else {"margin_db": notch_margin_db}
     pts, cands = [], []
     for a in fv:

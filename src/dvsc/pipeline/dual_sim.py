@@ -17,7 +17,13 @@ feedthrough cannot be moved: then the clip enters the PZT alone and the
 controller is not told), and ``B_v`` the bare VCM column (force noise acts on
 the VCM, :attr:`~dvsc.models.dual_stage.DualStagePlant.bare_B`)
 
-so the stroke limit is honoured by construction on the head position, and the
+The first ``transient_steps`` (not scored) run with the linear law and without the limits: the
+loop settles into track following from rest (starting at rest, the first measurements put ``S``
+far outside a layer sized for the stationary noise, and the multi-input law's reaching step
+``(G B)^-1 K`` drives the PZT into its limits; from there the law, which inverts ``G B`` each step,
+need not recover), then the full law and the limits act on the scored steps.
+
+So the stroke limit is honoured by construction on the head position, and the
 report says how often and how far the loop pushed against it:
 ``fraction_at_limit`` (share of scored steps with the end stop or the command
 limit active), ``worst_excursion`` (largest ``|y_p| / stroke`` the linear
@@ -39,7 +45,7 @@ import numpy as np
 from .._format import num, percent
 from .._result import Result
 from .._validate import as_positive, positive_int
-from ..errors import InputError
+from ..errors import InputError, SimulationError
 from .servo_parts import ServoSetup
 from .servo_sim import realize
 
@@ -82,7 +88,7 @@ class DualSimulation(Result):
     'x: 3-sigma PES 0.1; PZT 3-sigma 0.01; at the stroke limit 0 % of the time, worst excursion 50 % of stroke'
     """
 
-    _plot_kind: ClassVar[str | None] = None
+    _plot_kind: ClassVar[str | None] = "dual_simulation"
 
     controller: str
     steps: int
@@ -149,6 +155,22 @@ def _law_step(ctrl: Any) -> tuple[Any, Any]:
     raise InputError(f"controller must be a MultiImplementedController or a DualBaseline; got {kind}")
 
 
+def _linear_step(ctrl: Any) -> tuple[Any, Any]:
+    """``(output, update)`` of the controller's linear part (the DVSC inside its layers; a baseline as it is)."""
+    if type(ctrl).__name__ != "MultiImplementedController":
+        return _law_step(ctrl)
+    Ak, _, _, _ = ctrl.applied_form()
+    F, G, H, Bm = ctrl.law.F, ctrl.law.G, ctrl.H[:, 0], ctrl.law.B
+
+    def out(xk: np.ndarray, ym: float) -> tuple[np.ndarray, np.ndarray]:
+        return -(F @ xk), -(G @ xk)
+
+    def upd(xk: np.ndarray, ym: float, ua: np.ndarray) -> np.ndarray:
+        return Ak @ xk + H * ym + Bm @ ua
+
+    return out, upd
+
+
 def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: int = 1 << 14,
                   transient_steps: int = TRANSIENT_STEPS, stroke: float | None | str = "plant",
                   command_limit: bool = True, linear: bool = False, seed: int | None = None,
@@ -164,7 +186,8 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     n_steps : int
         Scored steps.
     transient_steps : int
-        Steps run first and not scored.
+        Steps run first and not scored, with the linear law and without the limits (the loop settles
+        into track following from rest; the limits and the full law then act on the scored steps).
     stroke : float, None or "plant"
         The limit (output units); ``None``: no limit; default the plant's.
     command_limit : bool
@@ -183,6 +206,8 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     ------
     InputError
         Not a dual-stage plant, an unknown controller, bad counts or stroke.
+    SimulationError
+        The run diverges (the loop does not recover from the limits or the switching).
 
     Examples
     --------
@@ -203,17 +228,8 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     if isinstance(st, str):
         raise InputError(f"stroke must be a number, None or 'plant'; got {st!r}")
     st = None if st is None else as_positive(st, "stroke")
-    if linear and type(controller).__name__ == "MultiImplementedController":
-        Ak, Bk, Ck, _ = controller.applied_form()
-        F, H, Bm = controller.law.F, controller.H[:, 0], controller.law.B
-
-        def out(xk, ym):
-            return -(F @ xk), -(controller.law.G @ xk)
-
-        def upd(xk, ym, ua):
-            return Ak @ xk + H * ym + Bm @ ua
-    else:
-        out, upd = _law_step(controller)
+    lin_out, lin_upd = _linear_step(controller)
+    out, upd = (lin_out, lin_upd) if linear else _law_step(controller)
     ts = plant.ts
     total = n + tr
     setup_s = setup if seed is None else ServoSetup(**{**{f: getattr(setup, f) for f in setup.__dataclass_fields__},
@@ -233,29 +249,36 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     xk = np.zeros(controller.A.shape[0])
     pes, pzt, dem, uu = np.empty(total), np.empty(total), np.empty(total), np.empty((total, 2))
     stop, clipped, outside = np.zeros(total, bool), np.zeros(total, bool), np.zeros(total, bool)
-    for k in range(total):
-        yp = float(Cp @ x)
-        ye = yp if st is None else min(max(yp, -st), st)
-        y = float(Cv @ x) + ye
-        ym = y + d_out[k]
-        v, S = out(xk, ym)
-        v = np.array(v, float)
-        ua = plant.actuator_inputs(x, v) if bmap is not None else v.copy()
-        extra = 0.0
-        if abs(ua[1]) > u_max:
-            lim = math.copysign(u_max, ua[1])
-            if d_pzt != 0.0:
-                v[1] += (lim - ua[1]) / d_pzt
-            else:
-                extra = lim - ua[1]
-            ua[1] = lim
-            clipped[k] = True
-        if S is not None and phi is not None:
-            outside[k] = bool(np.any(np.abs(S) > phi))
-        x = A @ x + B @ v + Bb[:, 0] * d_in[k] + Bb[:, 1] * extra
-        xk = upd(xk, ym, v)
-        pes[k], pzt[k], dem[k], uu[k] = ym, ye, yp, ua
-        stop[k] = st is not None and abs(yp) > st
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging run is reported below, not warned about
+        for k in range(total):
+            settling = k < tr  # the loop settles into track following first: linear law, no limits
+            yp = float(Cp @ x)
+            ye = yp if (st is None or settling) else min(max(yp, -st), st)
+            y = float(Cv @ x) + ye
+            ym = y + d_out[k]
+            v, S = (lin_out if settling else out)(xk, ym)
+            v = np.array(v, float)
+            ua = plant.actuator_inputs(x, v) if bmap is not None else v.copy()
+            extra = 0.0
+            if abs(ua[1]) > u_max and not settling:
+                lim = math.copysign(u_max, ua[1])
+                if d_pzt != 0.0:
+                    v[1] += (lim - ua[1]) / d_pzt
+                else:
+                    extra = lim - ua[1]
+                ua[1] = lim
+                clipped[k] = True
+            if S is not None and phi is not None:
+                outside[k] = bool(np.any(np.abs(S) > phi))
+            x = A @ x + B @ v + Bb[:, 0] * d_in[k] + Bb[:, 1] * extra
+            xk = (lin_upd if settling else upd)(xk, ym, v)
+            pes[k], pzt[k], dem[k], uu[k] = ym, ye, yp, ua
+            stop[k] = st is not None and not settling and abs(yp) > st
+            if not math.isfinite(ym):
+                law = "the linear law" if linear else "the full law"
+                raise SimulationError(f"{name}: the stroke-limited run diverged at step {k - tr} of the scored run "
+                                      f"({law} with the stroke and command limits): the loop does not recover from "
+                                      "them")
     sl = slice(tr, total)
     pitch = setup.track_pitch
     three = 3.0 * float(np.std(pes[sl]))

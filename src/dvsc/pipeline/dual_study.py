@@ -4,10 +4,12 @@
 :mod:`dvsc.pipeline.dual_search` on :func:`dvsc.models.dual_stage.example_dual_stage`
 with :func:`example_disturbances` (the resonant-drive statistics of issue 10: RRO at
 six spindle harmonics, disk flutter as a PSD table, sensor and force noise) and
-scores, on the family over temperature and PZT gain:
+scores, on the family over temperature and PZT gain, by
+:func:`dvsc.pipeline.dual_design.dual_stage_design` (the steps ``dvsc design`` runs on
+``examples/dual_stage.toml``):
 
-* the dual-stage DVSC (multi-input qLTR behind fixed mode notches, PES-optimal on
-  a grid under the floors and the stroke, stable with the floors on every member);
+* the dual-stage DVSC (multi-input qLTR behind fixed mode notches and a PZT integrator,
+  PES-optimal on a grid under the floors and the stroke, on every member);
 * the decoupled dual-stage baseline (PID+notch VCM loop, integral+notch PZT loop);
 * the single-stage DVSC on the VCM alone (issue 11's rules,
   :func:`dvsc.pipeline.rules_design.auto_design`, integral action and auto-rho with the
@@ -28,13 +30,11 @@ import numpy as np
 
 from .._format import db, deg, percent, quantity
 from .._result import Result
-from ..errors import DesignError
 from ..models.disturbances import force_noise, nrro_psd, rro, sensor_noise
 from ..models.dual_stage import example_dual_stage
-from .dual import dual_family, evaluate_dual_family
-from .dual_search import search_dual_baseline, search_dual_dvsc
-from .dual_sim import simulate_dual
-from .family import FamilyMember, MarginFloors
+from .dual_design import DualSettings, dual_stage_design
+from .dual_family import dual_family
+from .family import FamilyMember
 from .plant import SampledPlant
 from .servo_parts import ServoSetup
 
@@ -73,61 +73,35 @@ class DualStudy(Result):
 
     Attributes
     ----------
-    family : DualFamily
-        Dual-stage DVSC and baseline on every member.
+    design : DualStageDesign
+        Dual-stage DVSC and baseline: searches, family, nominal analyses, stroke-limited runs.
     single_stage : dict
         Mean and worst 3-sigma PES (%), crossover, PM, GM, peak ``|S|`` of the single-stage DVSC per member.
-    dvsc_choice, baseline_choice : dict
-        What the searches chose (parameters, grid points tried, feasible count).
-    simulations : dict
-        Controller -> stroke-limited :class:`~dvsc.pipeline.dual_sim.DualSimulation` on the nominal plant.
     members : tuple of str
-    notes : tuple of str
-        What the searches could not meet and how the choice was relaxed.
-    designs : dict
-        The chosen objects (not in ``to_dict``).
+    single_stage_design : RulesDesign or None
+        (not in ``to_dict``)
 
     Examples
     --------
-    >>> DualStudy(None, {}, {}, {}, {}, ()).members
+    >>> DualStudy(None, {}, ()).members
     ()
     """
 
     _plot_kind: ClassVar[str | None] = None
 
-    family: Any
+    design: Any
     single_stage: dict
-    dvsc_choice: dict
-    baseline_choice: dict
-    simulations: dict
     members: tuple
-    notes: tuple = ()
-    designs: dict = field(default_factory=dict, repr=False, metadata={"json": False})
+    single_stage_design: Any = field(default=None, repr=False, metadata={"json": False})
 
     def table(self) -> str:
-        """The note's table: 3-sigma PES mean / worst, crossovers, margins, peak |S|, PZT stroke use."""
-        f = self.family
-        lines = ["| controller | 3-sigma PES mean / worst (% track) | VCM / PZT / overall crossover | PM / GM (overall) "
-                 "| peak abs(S) worst | PZT 3-sigma / stroke worst | stroke-limited sim: PES, time at limit |"]
-        lines.append("|---|---|---|---|---|---|---|")
-        for c in f.controllers:
-            m, w = f.mean[c], f.worst[c]
-            sim = self.simulations.get(c)
-            sm = "" if sim is None else f"{percent(sim.three_sigma_percent)}, {percent(100 * sim.fraction_at_limit)}"
-
-            def hz(k: str) -> str:
-                return quantity(m[k], "Hz") if k in m else "none"
-            lines.append(
-                f"| {c} ({f.n_stable[c]}/{len(f.members)} stable) | {percent(m.get('three_sigma_percent', math.nan))}"
-                f" / {percent(w.get('three_sigma_percent', {}).get('value', math.nan))} | {hz('vcm_crossover_hz')} / "
-                f"{hz('pzt_crossover_hz')} / {hz('crossover_hz')} | {deg(m.get('pm_deg', math.nan))} / "
-                f"{db(m.get('gm_db', math.nan))} | {db(w.get('peak_sensitivity_db', {}).get('value', math.nan))} | "
-                f"{percent(100 * w.get('stroke_fraction', {}).get('value', math.nan))} | {sm} |")
+        """The note's table: the dual-stage comparison (:meth:`DualStageDesign.table`) and the single stage."""
+        lines = [self.design.table()]
         s = self.single_stage
         if s:
-            lines.append(f"| single-stage DVSC (VCM only) | {percent(s['mean'])} / {percent(s['worst'])} | "
-                         f"{quantity(s['crossover_hz'], 'Hz')} (VCM) | {deg(s['pm_deg'])} / {db(s['gm_db'])} | "
-                         f"{db(s['peak_sensitivity_db'])} | n/a | n/a |")
+            lines.append(f"| single-stage DVSC, VCM only ({s['n_stable']}/{len(s['members'])} stable) | "
+                         f"{percent(s['mean'])} / {percent(s['worst'])} | {quantity(s['crossover_hz'], 'Hz')} (VCM) | "
+                         f"{deg(s['pm_deg'])} / {db(s['gm_db'])} (mean) | {db(s['peak_sensitivity_db'])} | n/a | n/a |")
         return "\n".join(lines)
 
 
@@ -158,18 +132,29 @@ def _single_stage(plant: Any, members: Sequence[tuple], setup: ServoSetup, cross
     return out, r
 
 
-def dual_stage_study(*, quick: bool = False, single_stage: bool = True, sim_steps: int = 1 << 14,
-                     progress: Any = None) -> DualStudy:
+#: The study's DVSC grid (the example file's, examples/dual_stage.toml).
+STUDY_SETTINGS = DualSettings(crossovers_hz=(2000.0, 2500.0, 3000.0), pzt_noises=(0.3, 1.0, 3.0))
+#: The quick grid (tests): one point of each search.
+QUICK_SETTINGS = DualSettings(crossovers_hz=(2000.0,), pzt_noises=(0.3,), baseline_vcm_hz=(800.0,),
+                              baseline_pzt_hz=(2500.0,))
+
+
+def dual_stage_study(*, quick: bool = False, single_stage: bool = True, sim_steps: int = 1 << 14, plant: Any = None,
+                     settings: DualSettings | None = None, progress: Any = None) -> DualStudy:
     """Run the example (module docstring).
 
     Parameters
     ----------
     quick : bool
-        A small grid (for tests): one target crossover, one ``rho``, the 3 temperature corners only.
+        A small grid (:data:`QUICK_SETTINGS`) and the three temperature corners at the nominal PZT gain.
     single_stage : bool
         Also design and score the single-stage DVSC (about 10 s).
     sim_steps : int
         Scored steps of each stroke-limited simulation.
+    plant : DualStagePlant, optional
+        Default :func:`dvsc.models.dual_stage.example_dual_stage`.
+    settings : DualSettings, optional
+        Default :data:`STUDY_SETTINGS` (or :data:`QUICK_SETTINGS`).
     progress : callable, optional
 
     Returns
@@ -179,52 +164,23 @@ def dual_stage_study(*, quick: bool = False, single_stage: bool = True, sim_step
     Raises
     ------
     DesignError
-        A search finds no admissible design.
+        A search finds no admissible design on the nominal plant.
 
     Examples
     --------
-    >>> s = dual_stage_study(quick=True, single_stage=False, sim_steps=256)  # doctest: +SKIP
-    >>> s.family.controllers  # doctest: +SKIP
-    ('dual-stage DVSC', 'dual-stage baseline')
+    >>> from dvsc.models.dual_stage import toy_dual_stage
+    >>> s = dual_stage_study(quick=True, single_stage=False, sim_steps=256, plant=toy_dual_stage())
+    >>> s.design.family.controllers, len(s.members)
+    (('dual-stage DVSC', 'dual-stage baseline'), 3)
     """
     say = progress or (lambda s: None)
-    plant = example_dual_stage()
+    plant = example_dual_stage() if plant is None else plant
     setup = ServoSetup(disturbances=example_disturbances(), track_pitch=plant.track_pitch, seed=1, unit="um")
     members = dual_family(plant, pzt_gains=(1.0,) if quick else (0.95, 1.0, 1.05))
-    say("dual-stage DVSC search")
-    grid = dict(crossovers_hz=(1500.0,), rhos=(1e6,), pzt_weights=(1.0,), alphas=((-0.5, -0.6),)) if quick else \
-        dict(crossovers_hz=(1200.0, 1500.0, 2000.0, 2500.0), rhos=(1e4, 1e6), pzt_weights=(1.0,),
-             alphas=((-0.5, -0.6), (-0.8, -0.7)))
-    notes = []
-    try:
-        ds = search_dual_dvsc(plant, setup, members=members, notch_depth_db=20.0, **grid)
-    except DesignError as exc:  # no grid point meets the floors on every member: say so, relax in two steps
-        notes.append(f"DVSC: {exc}")
-        try:
-            ds = search_dual_dvsc(plant, setup, members=members, notch_depth_db=20.0, floors=MarginFloors(),
-                                  stroke_fraction=None, **grid)
-            notes.append("DVSC: chosen among the grid points stable on every member (floors on the nominal plant only)")
-        except DesignError as exc2:
-            notes.append(f"DVSC: {exc2}; chosen on the nominal plant alone")
-            ds = search_dual_dvsc(plant, setup, notch_depth_db=20.0, **grid)
-    say("dual-stage baseline search")
-    bs = search_dual_baseline(plant, setup, members=members,
-                              **({"vcm_crossovers_hz": (800.0,), "pzt_crossovers_hz": (2500.0,)} if quick else {}))
-    d = ds.best
-    blocked = [(n, mp.with_input_blocks(*d.plant.input_blocks)) for n, mp in members]
-    fd = evaluate_dual_family(blocked, {"dual-stage DVSC": d.controller}, setup)
-    fb = evaluate_dual_family(members, {"dual-stage baseline": bs.best}, setup)
-    fam = evaluate_dual_family(members, {}, setup, rows={**fd.rows, **fb.rows})
-    sims = {"dual-stage DVSC": simulate_dual(d.plant, d.controller, setup, n_steps=sim_steps, name="dual-stage DVSC"),
-            "dual-stage baseline": simulate_dual(plant, bs.best, setup, n_steps=sim_steps, name="dual-stage baseline")}
+    st = settings if settings is not None else (QUICK_SETTINGS if quick else STUDY_SETTINGS)
+    design = dual_stage_design(plant, setup, st, members=members, simulate_steps=sim_steps, progress=say)
     ss, rd = ({}, None)
     if single_stage:
         say("single-stage DVSC (rules)")
         ss, rd = _single_stage(plant, members, setup, 900.0)
-    dchoice = {"target_crossover_hz": d.target_crossover_hz, "rho": d.rho, "pzt_weight": d.pzt_weight,
-               "alphas": d.alphas.tolist(), "phi": d.parameters.phi.tolist(), "K": d.parameters.K.tolist(),
-               "points": len(ds.points), "feasible": ds.n_feasible, "family_reason": ds.family_reason}
-    bchoice = {**bs.best.parameters, "points": len(bs.points), "feasible": bs.n_feasible,
-               "family_reason": bs.family_reason}
-    return DualStudy(fam, ss, dchoice, bchoice, sims, tuple(n for n, _ in members), tuple(notes),
-                     {"dvsc": d, "baseline": bs.best, "single_stage": rd, "plant": plant, "setup": setup})
+    return DualStudy(design, ss, tuple(n for n, _ in members), rd)

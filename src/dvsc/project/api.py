@@ -29,6 +29,8 @@ from .build import family_members, frequency_kwargs, hyperplane_kwargs, observer
 from .feasibility import feasibility
 from .results import ANALYSIS_FIELDS, SWEEP_FIELDS, CheckResult, DesignRun, SimulationRun, SweepResult
 from .schema import DesignSpec, parse_design, read_design_bytes
+from .schema_dual import is_dual, parse_dual_design
+from .api_dual import check_dual_file, design_dual_file, simulate_dual_file, sweep_dual_file
 
 __all__ = ["load_design", "check_file", "design_file", "simulate_file", "sweep_file", "target_of", "observer_of",
            "CheckResult", "DesignRun", "SimulationRun", "SweepResult"]
@@ -67,7 +69,18 @@ def load_design(path: str | Path) -> DesignSpec:
     'tf'
     """
     p, doc, _ = read_design_bytes(path)
+    if is_dual(doc):
+        return parse_dual_design(doc, p)
     return parse_design(doc, p)
+
+
+def _dual(path: str | Path) -> bool:
+    """Whether ``path`` is a two-actuator design file (then :mod:`dvsc.project.api_dual` runs the command);
+    a file that cannot be read is not: the one-actuator path reports why."""
+    try:
+        return is_dual(read_design_bytes(path)[1])
+    except DesignFileError:
+        return False
 
 
 def _check(path: str | Path) -> tuple[CheckResult, str]:
@@ -106,6 +119,8 @@ def check_file(path: str | Path) -> CheckResult:
     >>> res.spec.plant.kind, res.plant.n
     ('modes', 5)
     """
+    if _dual(path):
+        return check_dual_file(path)
     return _check(path)[0]
 
 
@@ -281,6 +296,8 @@ def design_file(path: str | Path, *, out: str | Path | None = None, family: bool
     """
     if out is not None:
         check_out_dir(out)
+    if _dual(path):
+        return design_dual_file(path, out=out, family=family, progress=progress)
     say = _say(progress)
     chk, key = _check(path)
     return _design(chk, key, out=out, family=family, say=say)
@@ -395,6 +412,8 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
     """
     if out is not None:
         check_out_dir(out)
+    if _dual(path):
+        return simulate_dual_file(path, out=out, scenarios=scenarios, design=design, progress=progress)
     say = _say(progress)
     chk, key = _check(path)
     spec = chk.spec
@@ -505,6 +524,8 @@ def sweep_file(path: str | Path, *, out: str | Path | None = None, design: str |
     """
     if out is not None:
         check_out_dir(out)
+    if _dual(path):
+        return sweep_dual_file(path, out=out, design=design, progress=progress)
     say = _say(progress)
     chk, key = _check(path)
     spec = chk.spec

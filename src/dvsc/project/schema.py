@@ -418,6 +418,10 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
 
     if not isinstance(doc, dict):
         raise _problem(path, "expected a TOML document (a table at top level)")
+    if "dual_stage" in doc:  # a two-actuator file: dvsc.project.api_dual designs it; one-actuator tools refuse it
+        from .schema_dual import refusal  # schema_dual imports this module (MetaSpec)
+
+        raise refusal(path, "dvsc tune, campaign and export")
     sections = _sections()
     problems = [unknown_key(k, k, list(sections)) for k in doc if k not in sections]
     got: dict[str, Any] = {}
