@@ -6,8 +6,13 @@ instance:
 
 * dvsc: the DEFAULT call :func:`dvsc.design.nearest_weight` ``(A, B, Qd, alpha)``
   (``method="constrained"``, the one numpy engine of :mod:`dvsc.design.engine`):
-  input checks, scaling, constraint, metric coordinates, the dual Newton solve
-  and the polish, i.e. everything up to ``Q``;
+  input checks, metric coordinates of ``Qd``, the dual Newton solve, the
+  polish and the result, i.e. everything up to ``Q``. The plant work
+  (scaling, reachability basis and inverse, constraint vectors for ``alpha``)
+  is reused from ``nearest_weight``'s plant cache when the same ``A, B``
+  come again, as they do in the timed repetitions (and in a design sweep); so
+  a second figure, ``cold``, times the same call with that cache emptied
+  before every call (the first call on a plant), and its ratio is printed too;
 * cvxpy: the same convex problem ``min ||X - Xd||_F s.t. X >= 0, <W, X> = c``
   in the same metric coordinates (:func:`dvsc.design.weight_problem`, built
   outside the timed region, which favours cvxpy), normalised to
@@ -17,7 +22,7 @@ instance:
   (canonicalisation + solve).
 
 Each instance times ``--reps`` dvsc calls back to back (after three warm-up
-calls), then ``--reps`` cvxpy solves; the ratio is the median cvxpy time
+calls), then ``--reps`` cold dvsc calls, then ``--reps`` cvxpy solves; the ratio is the median cvxpy time
 over the median dvsc time over all repetitions. (Alternating single calls
 was tried: each dvsc call then runs after a cvxpy solve has flushed the
 caches, and takes about twice as long.) The answers are compared in the same
@@ -46,6 +51,7 @@ import warnings
 
 import numpy as np
 
+import dvsc.design.weight as weight_module
 from dvsc.design import (
     lqr_hyperplane,
     nearest_psd_on_hyperplane,
@@ -143,6 +149,7 @@ def _instance_row(name, A, B, Qd, alpha, reps, opts):
         nearest_weight(A, B, Qd, alpha)
     tdc, tcc = [], []
     td = _timed(lambda: nearest_weight(A, B, Qd, alpha), reps, tdc)
+    t_cold = _timed(lambda: (weight_module._PLANTS.clear(), nearest_weight(A, B, Qd, alpha)), reps)
     tc, status, X = [], "", None
     for _ in range(reps):
         prob, X = _cvxpy_problem(Xh, Wh, ch)
@@ -155,7 +162,7 @@ def _instance_row(name, A, B, Qd, alpha, reps, opts):
     core = nearest_psd_on_hyperplane(Xh, Wh, ch)
     Xc = X.value
     return {
-        "instance": name, "dvsc_s": statistics.median(td), "cvxpy_s": statistics.median(tc), "td": td, "tc": tc,
+        "instance": name, "dvsc_s": statistics.median(td), "cvxpy_s": statistics.median(tc), "td": td, "tc": tc, "t_cold": t_cold,
         "dvsc_best_s": min(td), "cvxpy_best_s": min(tc), "dvsc_cpu_s": min(tdc), "cvxpy_cpu_s": min(tcc),
         "rel_diff": float(np.max(np.abs(core.X - Xc)) / np.max(np.abs(Xc))),
         "kkt": _kkt(core.X, Xh, Wh, core.multiplier, ch), "kkt_q": _kkt(Xq, Xh, Wh, ws.multiplier * wn / s, ch),
@@ -203,6 +210,7 @@ def main() -> None:
     dvsc_s = statistics.median([t for r in rows for t in r["td"]])
     cvxpy_s = statistics.median([t for r in rows for t in r["tc"]])
     ratio = cvxpy_s / dvsc_s
+    cold_s = statistics.median([t for r in rows for t in r["t_cold"]])
     # best of N per instance (what each solver costs without the machine's other load), wall and CPU time,
     # then the median over the instances, for each solver alike
     best = {k: statistics.median([r[k] for r in rows]) for k in ("dvsc_best_s", "cvxpy_best_s", "dvsc_cpu_s", "cvxpy_cpu_s")}
@@ -213,6 +221,8 @@ def main() -> None:
     within = sum(d <= 1e-8 for d in nondeg)
     print(f"median dvsc (default call, numpy engine) {dvsc_s * 1e6:.1f} us; median cvxpy {cvxpy_s * 1e3:.3f} ms")
     print(f"ratio (cvxpy / dvsc) {ratio:.1f}x")
+    print(f"cold (plant cache emptied before every call: the first call on a plant) median dvsc "
+          f"{cold_s * 1e6:.1f} us, ratio {cvxpy_s / cold_s:.1f}x")
     print(f"best of {args.reps} per instance, median over instances: dvsc {best['dvsc_best_s'] * 1e6:.1f} us, cvxpy "
           f"{best['cvxpy_best_s'] * 1e3:.3f} ms, ratio {ratio_best:.1f}x; CPU time (process_time): dvsc "
           f"{best['dvsc_cpu_s'] * 1e6:.1f} us, cvxpy {best['cvxpy_cpu_s'] * 1e3:.3f} ms, ratio {ratio_cpu:.1f}x; "
@@ -229,6 +239,7 @@ def main() -> None:
           f"separate lqr_hyperplane calls {fam['separate_s'] * 1e3:.1f} ms ({fam['family_speedup']:.1f}x; "
           f"F agrees to {fam['family_max_rel_diff_F']:.1e})")
     print(json.dumps({"dvsc_s": dvsc_s, "cvxpy_s": cvxpy_s, "ratio": ratio, "ratio_best": ratio_best,
+                      "dvsc_cold_s": cold_s, "ratio_cold": cvxpy_s / cold_s,
                       "ratio_cpu": ratio_cpu, **best, "load_average": os.getloadavg()[0], "max_rel_diff": max(nondeg),
                       "max_rel_diff_degenerate": max(degen), "engine": "numpy", "instances": len(rows),
                       "reps": args.reps, "solver": "CLARABEL", "solver_tol": TOL, "max_kkt_residual": kkt,

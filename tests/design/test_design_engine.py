@@ -140,3 +140,31 @@ def test_design_engine_rejects_bad_arguments():
         nearest_psd_on_hyperplane(np.eye(2), np.diag([1.0, -1.0]), 1.0, maxiter=2.5)
     with pytest.raises(InputError, match="start must be a WeightSolution"):
         nearest_weight([[0.5]], [[1.0]], [[1.0]], 0.3, start=0.1)
+
+
+def test_design_engine_plant_cache_is_exact_and_unshared():
+    # nearest_weight reuses the plant work for the same bytes of A, B: bit for bit the fresh answer,
+    # results share no arrays with the cached plant, and the cache stays bounded
+    import dvsc.design.weight as weight_module
+
+    rng = np.random.default_rng(11)
+    n = 5
+    A = rng.standard_normal((n, n)) / np.sqrt(n)
+    B = rng.standard_normal((n, 1))
+    M = rng.standard_normal((n, 2))
+    weight_module._PLANTS.clear()
+    first = nearest_weight(A, B, M @ M.T, -0.5)
+    again = nearest_weight(A, B, 3 * M @ M.T, -0.5)
+    fresh = prepare_plant(A, B).weight(3 * M @ M.T, -0.5)
+    assert len(weight_module._PLANTS) == 1
+    for f in ("Q", "L"):
+        assert np.array_equal(getattr(again, f), getattr(fresh, f))
+    assert again.metric_condition == fresh.metric_condition and again.iterations == fresh.iterations
+    first.constraint.T[:] = 0.0
+    first.L[:] = 0.0
+    first.Q[:] = 0.0
+    third = nearest_weight(A, B, 3 * M @ M.T, -0.5)
+    assert np.array_equal(third.Q, fresh.Q) and np.array_equal(third.constraint.T, fresh.constraint.T)
+    for i in range(weight_module._PLANTS_MAX + 4):
+        nearest_weight(A * (1.0 + 1e-3 * (i + 1)), B, M @ M.T, -0.5)
+    assert len(weight_module._PLANTS) <= weight_module._PLANTS_MAX

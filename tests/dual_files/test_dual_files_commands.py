@@ -1,5 +1,6 @@
 """The two-actuator example through dvsc check / design / simulate / sweep, and the refusals of the one-actuator
-tools (issue 17, Done when: the example runs through the commands)."""
+tools, campaign and tune (issue 17, Done when: the example runs through the commands; export:
+test_dual_files_export.py)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "dual_stage.toml"
 
 #: ``dvsc check`` budget (issue 16.3 / 17): CPU seconds of the whole process, interpreter start included
 CHECK_CPU_S = 1.0
-REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; dvsc tune, campaign and export handle one actuator only"
+REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; dvsc tune and campaign handle one actuator only"
 
 
 def _ok(r):
@@ -144,13 +145,16 @@ def test_arguments_a_two_actuator_file_cannot_take(small, tmp_path):
         simulate_file(zero)
 
 
-@pytest.mark.parametrize("args", [["export", "{f}", "--out", "{o}"], ["campaign", "{f}", "--out", "{o}", "--no-dask"],
+@pytest.mark.parametrize("args", [["campaign", "{f}", "--out", "{o}", "--no-dask"],
                                   ["tune", "{f}", "--no-browser", "--port", "0"]])
 def test_one_actuator_tools_refuse_in_one_line(cli, small, tmp_path, args):
+    """``dvsc campaign`` and ``dvsc tune`` handle one actuator only (``dvsc export`` takes both:
+    tests/dual_files/test_dual_files_export.py)."""
     r = cli([a.format(f=small, o=tmp_path / "o") for a in args])
     assert r.exit_code == 2, r.output + repr(r.exception)
     assert REFUSAL in r.output and "Traceback" not in r.output
-    assert not (tmp_path / "o" / "export").exists()
+    assert len([x for x in r.output.splitlines() if "dual_stage:" in x]) == 1  # one line
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())  # refused before any work
 
 
 def test_one_actuator_python_api_refuses(small):

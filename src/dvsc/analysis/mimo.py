@@ -51,10 +51,10 @@ from ..design.blocks import SAMPLE_TIME_RTOL
 from ..errors import InputError
 from ..lti.freqresp import ReducedSystems
 from ..models.disturbances import as_disturbances
-from .closedloop import PEAK_XTOL_REL, default_grid, stability
+from .closedloop import PEAK_XTOL_REL, default_grid
 from .margins import margins
 from .pes import pes_analysis
-from .servo import EXOGENOUS, ServoLoop
+from .servo import EXOGENOUS, LoopPoles, ServoLoop
 
 __all__ = ["DualLoop", "dual_loop", "MimoAnalysis", "mimo_analysis", "DualResponses", "dual_responses", "OUTPUTS",
            "GRID_POINTS"]
@@ -94,7 +94,7 @@ def _controller(controller: Any, ts: float) -> tuple[tuple, tuple, str]:
 
 
 @dataclass(frozen=True, repr=False)
-class DualLoop(Result):
+class DualLoop(Result, LoopPoles):
     """The assembled dual-stage closed loop (module docstring).
 
     Attributes
@@ -138,26 +138,6 @@ class DualLoop(Result):
     n_controller: int = 0
     stroke: float | None = None
     track_pitch: float | None = None
-
-    @property
-    def poles(self) -> np.ndarray:
-        """Closed-loop poles."""
-        return np.linalg.eigvals(self.A).astype(complex)
-
-    @property
-    def stable(self) -> bool:
-        """All closed-loop poles strictly inside the unit circle."""
-        return bool(stability(self.poles, self.ts)[0])
-
-    @property
-    def unstable_reason(self) -> str | None:
-        """The worst pole, in words, when not stable."""
-        return stability(self.poles, self.ts)[1]
-
-    @property
-    def spectral_radius(self) -> float:
-        """``max |z|`` of the closed-loop poles."""
-        return float(np.max(np.abs(self.poles)))
 
     def input_loop(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``L_i = K P`` broken at both plant inputs (negative feedback, 2 x 2, ``D = 0``)."""

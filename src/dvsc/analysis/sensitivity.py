@@ -176,10 +176,16 @@ class _Evaluator:
         return lambda w: singular_values(self(np.asarray(w, dtype=float))[k])[:, 0]
 
 
-def _pair(P: Any, K: Any, dt: Any) -> tuple[SystemData, SystemData, SystemData]:
+def _loop(P: Any, K: Any, dt: Any, omega: Any) -> tuple:
+    """``(K, L, closed-loop poles, stable, reason, grid, evaluator)`` of the loop ``L = P K``."""
     p = system_input(P, "P", dt=dt)
     k = system_input(K, "K", dt=dt)
-    return p, k, series_loop(p, k)
+    L = series_loop(p, k)
+    cl = unity_feedback_poles(L)
+    stable, reason = stability(cl, L.dt)
+    poles = np.concatenate([cl, np.linalg.eigvals(L.A) if L.A.size else np.empty(0)])
+    w = default_grid(poles, L.dt) if omega is None else add_pole_points(as_omega(omega), poles, L.dt)
+    return k, L, cl, stable, reason, w, _Evaluator(L, k)
 
 
 def _realization(L: SystemData, K: SystemData, which: str) -> tuple:
@@ -236,12 +242,7 @@ def sensitivities(P: Any, K: Any, omega: Any = None, *, dt: float | None = None)
     >>> r.closed_loop_stable, round(r.peaks["S"].value_db, 3)
     (True, 2.499)
     """
-    p, k, L = _pair(P, K, dt)
-    cl = unity_feedback_poles(L)
-    stable, reason = stability(cl, L.dt)
-    poles = np.concatenate([cl, np.linalg.eigvals(L.A) if L.A.size else np.empty(0)])
-    w = default_grid(poles, L.dt) if omega is None else add_pole_points(as_omega(omega), poles, L.dt)
-    ev = _Evaluator(L, k)
+    k, L, cl, stable, reason, w, ev = _loop(P, K, dt, omega)
     S, T, KS = ev(w)
     sv = {"S": singular_values(S), "T": singular_values(T), "KS": singular_values(KS)}
     peaks = {c: _peak(ev, c, w, sv[c][:, 0], cl, L.dt, stable, reason, _realization(L, k, c) if stable else None)
@@ -286,12 +287,7 @@ def sensitivity_peak(
     """
     if which not in _WHICH:
         raise InputError(f"which must be one of {_WHICH}; got {which!r}")
-    p, k, L = _pair(P, K, dt)
-    cl = unity_feedback_poles(L)
-    stable, reason = stability(cl, L.dt)
-    poles = np.concatenate([cl, np.linalg.eigvals(L.A) if L.A.size else np.empty(0)])
-    w = default_grid(poles, L.dt) if omega is None else add_pole_points(as_omega(omega), poles, L.dt)
-    ev = _Evaluator(L, k)
+    k, L, cl, stable, reason, w, ev = _loop(P, K, dt, omega)
     f = ev.sigma_max(which)
     return _peak(ev, which, w, f(w) if stable else np.empty(0), cl, L.dt, stable, reason,
                  _realization(L, k, which) if stable else None)

@@ -59,8 +59,32 @@ _CHANNEL = {"input": "d_in", "output": "d_out", "sensor": "n"}
 ALGEBRAIC_LOOP_RCOND = 1e-12
 
 
+class LoopPoles:
+    """The closed-loop poles of a loop with matrix ``A`` and sample time ``ts`` (:class:`ServoLoop`, ``DualLoop``)."""
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Closed-loop poles (eigenvalues of ``A``)."""
+        return np.linalg.eigvals(self.A).astype(complex) if self.A.size else np.zeros(0, complex)
+
+    @property
+    def stable(self) -> bool:
+        """All closed-loop poles strictly inside the unit circle (:func:`dvsc.analysis.closedloop.stability`)."""
+        return bool(stability(self.poles, self.ts)[0])
+
+    @property
+    def unstable_reason(self) -> str | None:
+        """The worst pole, in words, when the loop is not stable; else None."""
+        return stability(self.poles, self.ts)[1]
+
+    @property
+    def spectral_radius(self) -> float:
+        """``max |z|`` over the closed-loop poles."""
+        return float(np.max(np.abs(self.poles))) if self.A.size else 0.0
+
+
 @dataclass(frozen=True, repr=False)
-class ServoLoop(Result):
+class ServoLoop(Result, LoopPoles):
     """The assembled discrete closed loop (module docstring).
 
     Attributes
@@ -105,26 +129,6 @@ class ServoLoop(Result):
     disturbances: tuple = ()
     n_plant: int = 0
     n_controller: int = 0
-
-    @property
-    def poles(self) -> np.ndarray:
-        """Closed-loop poles (eigenvalues of ``A``)."""
-        return np.linalg.eigvals(self.A).astype(complex) if self.A.size else np.zeros(0, complex)
-
-    @property
-    def stable(self) -> bool:
-        """All closed-loop poles strictly inside the unit circle (:func:`dvsc.analysis.closedloop.stability`)."""
-        return bool(stability(self.poles, self.ts)[0])
-
-    @property
-    def unstable_reason(self) -> str | None:
-        """The worst pole, in words, when the loop is not stable; else None."""
-        return stability(self.poles, self.ts)[1]
-
-    @property
-    def spectral_radius(self) -> float:
-        """``max |z|`` over the closed-loop poles."""
-        return float(np.max(np.abs(self.poles))) if self.A.size else 0.0
 
     @property
     def statespace(self) -> Any:

@@ -61,6 +61,8 @@ def weight_matrix(Qd: Any, n: int, name: str = "Qd") -> np.ndarray:
     if not (type(Qd) is np.ndarray and Qd.dtype.char == "d" and Qd.shape == (n, n) and math.isfinite(Qd.sum())):
         Qd = as_matrix(Qd, name, shape=(n, n))
     D = Qd - Qd.T
+    if not D.any():  # exactly symmetric, the common case (a copy: 0.6 us against 3 us for the test below)
+        return Qd.copy()
     if not abs(D).max() <= SYMMETRY_REL * abs(Qd).max():
         raise InputError(f"{name} must be symmetric (largest |{name} - {name}'| entry above "
                          f"{SYMMETRY_REL:g} of its largest entry)")

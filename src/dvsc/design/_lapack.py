@@ -18,6 +18,10 @@ from ..errors import NumericalError
 
 __all__ = ["eigh", "eigvals", "lu", "lu_solve", "lu_inverse", "rcond", "cholesky", "balance"]
 
+#: the raw f2py routines, for the engine's inner loops (one Python call fewer: ~0.2 us each, measured);
+#: callers check ``info`` themselves
+dsyevd, dgetrf, dlange = _lp.dsyevd, _lp.dgetrf, _lp.dlange
+
 
 def eigh(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (ascending) and orthonormal eigenvectors of the symmetric ``M`` (upper triangle used)."""

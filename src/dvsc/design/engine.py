@@ -46,37 +46,39 @@ is evaluated accurately (the metric coordinates have condition number
 Engine
 ------
 One implementation, in numpy and direct LAPACK calls
-(:mod:`dvsc.design._lapack`). At the sizes of these problems the cost is
-Python-level dispatch, so everything that does not depend on ``Qd`` and
-``R`` lives in :class:`Plant` and :class:`Constraint` (built once per call,
-or once per grid through :class:`dvsc.design.weight.PreparedPlant`), ``W``
-stays in factored form (``W = U diag(s) U'``, rank 2), and a first-order
-finish saves the last eigendecomposition when it is exact to rounding: if
-no eigenvalue of ``Xd - lam W`` can change sign over the final Newton step
-``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the second-order
-terms (at most ``dl^2 / (2 min |d|)``) are below the rounding level, the
-projection at ``lam + dl`` is the first-order update of the current
-eigendecomposition. Eigenvalues at rounding level in the common null space
-of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are inert and
-left out of that test. On the benchmark's 19 problems this takes the dual
-steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A neighbouring
-problem's multiplier can start the iteration (``start=``; along a ``rho``
-grid it saved 15 % of the steps on random plants, along ``alpha`` it does
-not help and the least-squares start is kept). A compiled
-(numba) version of the whole computation was measured at 99x cvxpy, but its
-cold compile took 47-56 s on the 2-core machine under load (the bound asked
-for is ~5 s), so numpy is the one engine; ``benchmarks/bench_hyperplane.py``
-times it against cvxpy/Clarabel.
+(:mod:`dvsc.design._lapack`). At these sizes the cost is Python-level
+dispatch, so what does not depend on ``Qd`` and ``R`` lives in :class:`Plant`
+and :class:`Constraint` (built once per plant: :func:`dvsc.design.nearest_weight`
+keeps the last few, a :class:`dvsc.design.weight.PreparedPlant` one), ``W``
+stays factored (``W = U diag(s) U'``, rank 2), the code makes few numpy calls
+(``ndarray.dot``: 0.35 us for an 8 x 8 product, ``@`` 0.75 us; raw LAPACK;
+Python floats for a handful of scalars, where they give the same numbers),
+and a first-order finish saves the last eigendecomposition when it is exact
+to rounding: if no eigenvalue of ``Xd - lam W`` can change sign over the
+final Newton step ``dl`` (``min |d| >= 2 |dl|``, as ``||W||_2 <= 1``) and the
+second-order terms (at most ``dl^2 / (2 min |d|)``) are below the rounding
+level, the projection at ``lam + dl`` is the first-order update of the
+current eigendecomposition. Eigenvalues at rounding level in the common null
+space of ``Xd`` and ``W`` (a rank-deficient ``Qd``, as in Chapter 5) are
+inert and left out of that test. On the benchmark's 19 problems this takes
+the dual steps from 78 to 68 (the Chapter 5 ones from 2 to 1). A
+neighbouring problem's multiplier can start the iteration (``start=``; along
+a ``rho`` grid it saved 15 % of the steps on random plants, along ``alpha``
+it does not help and the least-squares start is kept). A compiled (numba)
+version was measured at 99x cvxpy, but its cold compile took 47-56 s on the
+2-core machine under load (the bound asked for is ~5 s), so numpy is the one
+engine; ``benchmarks/bench_hyperplane.py`` times it against cvxpy/Clarabel.
 """
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 
 import numpy as np
 
 from .._tol import EPS
-from ..errors import DesignError, InfeasibleError, InputError
+from ..errors import DesignError, InfeasibleError, InputError, NumericalError
 from . import _lapack
 
 __all__ = [
@@ -168,25 +170,26 @@ class Plant:
 
     ``x = T x_s`` (exact scaling) and ``x_s = L_s z`` (metric basis:
     ``[b, A b, ..., A^{n-1} b]`` scaled by a power of two for
-    ``metric="reachability"``, ``diag(1/T)`` for ``metric="given"``);
-    ``cond`` is the 1-norm condition of ``L_s``. Constraints are cached per
-    ``alpha`` (:meth:`constraint`).
+    ``metric="reachability"``, ``diag(1/T)`` for ``metric="given"``), so
+    ``x = L z`` with ``L = T L_s``; ``cond`` is the 1-norm condition of
+    ``L_s``. Constraints are cached per ``alpha`` (:meth:`constraint`).
     """
 
-    __slots__ = ("n", "T", "TT", "A_s", "b_s", "norm1", "metric", "L_s", "L_inv", "cond", "_alphas")
+    __slots__ = ("n", "T", "TT", "A_s", "b_s", "norm1", "metric", "L_s", "L", "L_inv", "cond", "_alphas")
 
     def __init__(self, A: np.ndarray, b: np.ndarray, metric: str) -> None:
         self.n = n = A.shape[0]
         self.metric = metric
         self.T = T = scaling(A, b)
-        self.TT = np.multiply.outer(T, T)
-        self.A_s = A * np.multiply.outer(1.0 / T, T)
+        self.TT = T[:, None] * T
+        self.A_s = A_s = A * ((1.0 / T)[:, None] * T)
         self.b_s = b / T
-        self.norm1 = float(abs(self.A_s).sum(0).max())
+        # (dlange: the same column sums as abs(A_s).sum(0).max(), in 0.9 us against 2.3 us, measured)
+        self.norm1 = float(_lapack.dlange("1", A_s))
         if metric == "reachability":
             L = self.L_s = self._krylov()
-            f, piv, info = _lapack.lu(L)
-            rc = 0.0 if info else _lapack.rcond(f, float(abs(L).sum(0).max()))
+            f, piv, info = _lapack.dgetrf(L)
+            rc = 0.0 if info else _lapack.rcond(f, float(abs(L).sum(0).max()))  # (numpy's sum: cond as before)
             self.cond = 1.0 / rc if rc > 0 else np.inf
             if not self.cond < METRIC_COND_MAX:
                 raise DesignError(
@@ -199,15 +202,16 @@ class Plant:
             self.L_s = np.diag(1.0 / T)
             self.L_inv = np.diag(T)
             self.cond = float(T.max() / T.min())
+        self.L = self.L_s * T[:, None]
         self._alphas: dict[tuple[float, float], Constraint] = {}
 
     def _krylov(self) -> np.ndarray:
-        n, A_s = self.n, self.A_s
+        n, A_s, b_s = self.n, self.A_s, self.b_s
         L = np.empty((n, n), order="F")  # contiguous columns to write into, and what LAPACK takes
         # input scaling by a power of two: exact, and leaves the argmin unchanged
-        np.multiply(self.b_s, 2.0 ** -round(math.log2(float(self.b_s @ self.b_s)) / 2), out=L[:, 0])
+        np.multiply(b_s, 2.0 ** -round(math.log2(float(b_s.dot(b_s))) / 2), out=L[:, 0])
         for k in range(1, n):
-            np.matmul(A_s, L[:, k - 1], out=L[:, k])
+            np.dot(A_s, L[:, k - 1], out=L[:, k])
         return L
 
     def constraint(self, alpha: float, rcond_min: float = SINGULAR_RCOND) -> "Constraint":
@@ -215,12 +219,15 @@ class Plant:
         key = (alpha, rcond_min)
         con = self._alphas.get(key)
         if con is None:
+            if len(self._alphas) >= 256:  # (a plant may be cached: bounded)
+                self._alphas.clear()
             con = self._alphas[key] = Constraint(self, alpha, rcond_min)
         return con
 
     def metric_weight(self, Qd: np.ndarray) -> np.ndarray:
         """``Xd = L_s' (T Qd T) L_s``, symmetrised."""
-        Xd = self.L_s.T @ (Qd * self.TT) @ self.L_s
+        L_s = self.L_s
+        Xd = L_s.T.dot(Qd * self.TT).dot(L_s)
         return 0.5 * (Xd + Xd.T)
 
 
@@ -230,7 +237,7 @@ def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
     The condition estimate uses ``||A_s||_1 + |z| >= ||z I - A_s||_1``: it can
     only make the test stricter, and only where ``A_s`` is close to ``z I``.
     """
-    f, piv, info = _lapack.lu(z * _identity(plant.n) - plant.A_s)
+    f, piv, info = _lapack.dgetrf(z * _identity(plant.n) - plant.A_s)
     rc = 0.0 if info else _lapack.rcond(f, plant.norm1 + abs(z))
     if rc <= rcond_min:
         gap = float(np.min(np.abs(_lapack.eigvals(plant.A_s) - z)))
@@ -246,26 +253,28 @@ def _phi(plant: Plant, z: float, name: str, rcond_min: float) -> np.ndarray:
 class Constraint:
     """``R + Phi(1/alpha)' Q Phi(alpha) = 0`` for one plant and ``alpha``: ``<W, X> = -R`` in ``z``.
 
-    ``vs, ws`` are ``Phi(alpha), Phi(1/alpha)`` in scaled coordinates and
-    ``VW_s`` those two columns, ``VW_z`` the same in metric coordinates,
-    ``w_norm = ||W||_F`` for ``W = sym(vz wz')``, and ``U`` the factor of
-    ``W / ||W||_F = U diag(1, -1) U'``.
+    ``vs, ws`` are ``Phi(alpha), Phi(1/alpha)`` in scaled coordinates (``avs, aws``: absolute values),
+    ``VW_s`` those two columns, ``VW_z`` the same in metric coordinates, ``w_norm = ||W||_F`` for
+    ``W = sym(vz wz')``, ``U`` the factor of ``W / ||W||_F = U diag(1, -1) U'`` and ``W_hat`` that matrix.
     """
 
-    __slots__ = ("plant", "alpha", "vs", "ws", "VW_s", "VW_z", "AB", "U", "w_norm", "_gram")
+    __slots__ = ("plant", "alpha", "vs", "ws", "avs", "aws", "VW_s", "VW_z", "AB", "U", "W_hat", "w_norm", "_gram")
 
     def __init__(self, plant: Plant, alpha: float, rcond_min: float = SINGULAR_RCOND) -> None:
         self.plant, self.alpha = plant, alpha
-        self.vs = _phi(plant, alpha, "alpha", rcond_min)
-        self.ws = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
-        VW = self.VW_s = np.empty((plant.n, 2))
-        VW[:, 0], VW[:, 1] = self.vs, self.ws
-        self.VW_z = plant.L_inv @ VW
-        (aa, ab), (_, bb) = (self.VW_z.T @ self.VW_z).tolist()
+        VWt = np.empty((2, plant.n))
+        VWt[0] = _phi(plant, alpha, "alpha", rcond_min)
+        VWt[1] = _phi(plant, 1.0 / alpha, "1/alpha", rcond_min)
+        self.vs, self.ws = VWt
+        self.avs, self.aws = abs(VWt)
+        VW = self.VW_s = VWt.T
+        VW_z = self.VW_z = plant.L_inv.dot(VW)
+        (aa, ab), (_, bb) = VW_z.T.dot(VW_z).tolist()
         self._gram = aa, ab, bb
         self.w_norm = math.sqrt(0.5 * (aa * bb + ab * ab))  # ||sym(a b')||_F
-        self.AB = self.VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
-        self.U = self.AB @ _HALVES
+        self.AB = VW_z * (1.0 / math.sqrt(self.w_norm))  # sym of its columns' product: W / ||W||
+        self.U = U = self.AB.dot(_HALVES)
+        self.W_hat = (U * _SIGNS).dot(U.T)
 
     def eigenvalue_bounds(self) -> tuple[float, float]:
         """Smallest and largest eigenvalue of ``W / ||W||_F`` (:func:`sym_rank2_eigenvalues`)."""
@@ -282,12 +291,13 @@ class Constraint:
 
     def multiplier_ls(self, Xh: np.ndarray, ch: float) -> float:
         """The least-squares multiplier ``<W_hat, Xh> - ch`` of the normalised problem."""
-        return float(self.AB[:, 0] @ (Xh @ self.AB[:, 1])) - ch
+        AB = self.AB
+        return float(AB[:, 0].dot(Xh.dot(AB[:, 1]))) - ch
 
     def normalised(self, Xd: np.ndarray, c: float) -> tuple[float, np.ndarray, float]:
         """``(s, Xd / s, c / (||W|| s))`` with ``s = max(||Xd||, |c| / ||W||)``."""
         x = Xd.ravel()
-        s = max(math.sqrt(float(x @ x)), abs(c) / self.w_norm)
+        s = max(math.sqrt(float(x.dot(x))), abs(c) / self.w_norm)
         return s, Xd * (1.0 / s), c / (self.w_norm * s)
 
 
@@ -305,8 +315,9 @@ def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.nda
     n = d.size
     if k == n:
         return 0.0
-    Psp = P[k:] * s
-    G = Psp.T @ P[k:]
+    Pp = P[k:]
+    Psp = Pp * s
+    G = Psp.T.dot(Pp)
     if G.shape == (2, 2):  # ||Pp S Pp'||_F^2 = trace((S Pp'Pp)^2), in Python floats for the rank-2 W
         g0, g1, g2, g3 = G.ravel().tolist()
         s_pp = g0 * g0 + 2.0 * g1 * g2 + g3 * g3
@@ -315,14 +326,14 @@ def _derivative(d: np.ndarray, dl: list[float], k: int, P: np.ndarray, s: np.nda
     if k == 0:
         return -s_pp
     dp = d[k:, None]
-    Dm = dp / (dp - d[:k])
+    den = dp - d[:k]
+    Dm = dp / den
     noise = _TIE_ULPS * n * EPS * max(-dl[0], dl[-1])
     if dl[k] - dl[k - 1] <= noise:  # the smallest d_i - d_j of the (P, N) block (d ascending)
-        den = dp - d[:k]
         Dm[den <= noise] = 0.5
-    Wpn = Psp @ P[:k].T  # the (P, N) block of Wt
+    Wpn = Psp.dot(P[:k].T)  # the (P, N) block of Wt
     Wpn *= Wpn
-    return -(s_pp + 2.0 * float(Dm.ravel() @ Wpn.ravel()))  # (np.vdot costs 1.9 us in dispatch here)
+    return -(s_pp + 2.0 * float(Dm.ravel().dot(Wpn.ravel())))  # (np.vdot costs 1.9 us in dispatch here)
 
 
 def _linear_finish(
@@ -341,30 +352,36 @@ def _linear_finish(
     ``V_P + V_N C`` (``C_ij = -step Wt_ij / (d_j - d_i)``) and
     ``E = diag(d_P) - step Wt_PP``. Returns ``(basis, E)`` or None.
     """
-    n, reach = d.size, 2.0 * abs(step)
-    k0, k1 = int(d.searchsorted(-reach, "right")), int(d.searchsorted(reach, "left"))
+    dl = d.tolist()
+    n, reach = len(dl), 2.0 * abs(step)
+    k0, k1 = bisect_right(dl, -reach), bisect_left(dl, reach)  # (d ascending: searchsorted's answers)
     if k1 == n:
         return None
-    if k1 > k0:
+    if k1 > k0 and P.shape[1] < 8:  # (Python floats, the same operations as numpy's below 8 columns, which
+        astep = abs(step)            # sums pairwise from 8: 0.4 us a row against 4 us of small numpy calls)
+        if max(abs(di) + astep * sum(p * p for p in row) for di, row in zip(dl[k0:k1], P[k0:k1].tolist())) > tol:
+            return None
+    elif k1 > k0:
         Pn = P[k0:k1]
         if float((abs(d[k0:k1]) + abs(step) * (Pn * Pn).sum(1)).max()) > tol:
             return None
-    m = float(d[k1]) if k0 == 0 else min(float(d[k1]), -float(d[k0 - 1]))
+    m = dl[k1] if k0 == 0 else min(dl[k1], -dl[k0 - 1])
     if not step * step <= m * tol:
         return None
     Psp = P[k1:] * s
-    E = Psp @ P[k1:].T
+    E = Psp.dot(P[k1:].T)
     E *= -step
     E += _identity(n - k1) * d[k1:]
     if k1 == 0:
         return V, E
-    Wpn = Psp @ P[:k1].T
+    Wpn = Psp.dot(P[:k1].T)
     dp = d[k1:, None]
-    return V[:, k1:] + V[:, :k1] @ ((-step) * Wpn / (dp - d[:k1])).T, E
+    return V[:, k1:] + V[:, :k1].dot(((-step) * Wpn / (dp - d[:k1])).T), E
 
 
 def dual_newton(
-    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER
+    Xh: np.ndarray, U: np.ndarray, s: np.ndarray, ch: float, lam: float, maxiter: int = MAXITER,
+    W: np.ndarray | None = None,
 ) -> tuple[float, np.ndarray, np.ndarray, int]:
     """Root of ``r(lam) = <W, Proj_PSD(Xh - lam W)> - ch`` for ``W = U diag(s) U'`` with ``||W||_F = 1``.
 
@@ -372,6 +389,7 @@ def dual_newton(
     ``basis E basis'`` with ``E`` the positive eigenvalues (1-D) of the best
     iterate, or a small positive definite matrix after the first-order finish
     (:func:`_linear_finish`); ``iterations`` counts eigendecompositions.
+    ``W`` may pass ``(U * s).dot(U.T)`` formed already.
 
     Raises
     ------
@@ -382,24 +400,29 @@ def dual_newton(
     n = Xh.shape[0]
     tol_scale = _DUAL_ULPS * n * EPS
     root_n = math.sqrt(n)
-    W = (U * s) @ U.T
+    if W is None:
+        W = (U * s).dot(U.T)
+    abs_ch = abs(ch)
     lo, hi, step = -math.inf, math.inf, 0.0
-    best: tuple | None = None
+    best, best_r = None, math.inf  # (lam, d, V, k) of the smallest |r| so far, and that |r|
     it = 0
-    eigh = _lapack.eigh
+    dsyevd = _lapack.dsyevd  # (the raw routine: the loop is Python-dispatch bound, see _lapack)
     for it in range(1, maxiter + 1):
-        d, V = eigh(Xh - lam * W)
-        k = int(d.searchsorted(0.0, "right"))  # d ascending: d[:k] <= 0 < d[k:]
-        P = V.T @ U
-        r = float(d[k:] @ ((P[k:] * P[k:]) @ s)) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
-        if best is None or abs(r) < abs(best[0]):
-            best = (r, lam, d, V, k)
+        d, V, info = dsyevd(Xh - lam * W)
+        if info != 0:
+            raise NumericalError(f"symmetric eigendecomposition failed (LAPACK dsyevd info = {info})")
+        dl = d.tolist()
+        k = bisect_right(dl, 0.0)  # d ascending: d[:k] <= 0 < d[k:]
+        P = V.T.dot(U)
+        r = float(d[k:].dot((P[k:] * P[k:]).dot(s))) - ch  # <W, X(lam)> - c, X = sum_P d_i v_i v_i'
+        ar = abs(r)
+        if ar < best_r or best is None:
+            best, best_r = (lam, d, V, k), ar
         # rounding level tol = tol_scale (sum|d| + |c|); sum|d| <= sqrt(n) ||Xh - lam W||_F <= sqrt(n) (1 + |lam|)
         # bounds it, and the exact sum is needed only where |r| or the last step come near it
-        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs(ch))
-        dl = d.tolist()
-        tol = tol_scale * (sum(map(abs, dl)) + abs(ch)) if abs(r) <= bound else None
-        if tol is not None and abs(r) <= tol:
+        bound = tol_scale * (root_n * (1.0 + abs(lam)) + abs_ch)
+        tol = tol_scale * (sum(map(abs, dl)) + abs_ch) if ar <= bound else None
+        if tol is not None and ar <= tol:
             break
         if r > 0:
             lo = lam
@@ -414,12 +437,12 @@ def dual_newton(
         # dl^2 <= max|d| bound): finish it without another eigendecomposition if that is exact
         if dr < 0 and new == lam - r / dr and step_ * step_ <= max(-dl[0], dl[-1]) * bound:
             if tol is None:
-                tol = tol_scale * (sum(map(abs, dl)) + abs(ch))
+                tol = tol_scale * (sum(map(abs, dl)) + abs_ch)
             face = _linear_finish(d, V, P, s, step_, tol)
             if face is not None:
                 return new, face[0], face[1], it
         lam = new
-    _, lam, d, V, k = best  # type: ignore[misc]
+    lam, d, V, k = best  # type: ignore[misc]
     return lam, V[:, k:], d[k:], it
 
 
@@ -447,13 +470,13 @@ def face_factor(basis: np.ndarray, E: np.ndarray) -> np.ndarray:
         return basis * np.sqrt(E)
     chol = _lapack.cholesky(E)
     if chol is not None:
-        return basis @ chol
+        return basis.dot(chol)
     e, U = _lapack.eigh(0.5 * (E + E.T))
-    return (basis @ U) * np.sqrt(np.maximum(e, 0.0))
+    return basis.dot(U) * np.sqrt(np.maximum(e, 0.0))
 
 
 def _gram(Z: np.ndarray) -> np.ndarray:
-    Q = Z @ Z.T
+    Q = Z.dot(Z.T)
     return 0.5 * (Q + Q.T)
 
 
@@ -484,7 +507,7 @@ def solve_constrained(
         )
     s, Xh, ch = con.normalised(Xd, -R)
     lam0 = con.multiplier_ls(Xh, ch) if start is None else start
-    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter)
+    lam, basis, E, it = dual_newton(Xh, con.U, _SIGNS, ch, lam0, maxiter, con.W_hat)
     return _polish_face(con, basis, E * s, R), lam * s / con.w_norm, lam, it
 
 
@@ -500,21 +523,21 @@ def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np
     """
     if Vp.shape[1] == 0:
         return np.zeros((con.plant.n, con.plant.n))
-    Zb = con.plant.L_inv.T @ Vp
-    ab = Zb.T @ con.VW_s
+    Zb = con.plant.L_inv.T.dot(Vp)
+    ab = Zb.T.dot(con.VW_s)
     a, b = ab[:, 0], ab[:, 1]
     diagonal = E.ndim == 1
-    Ea = E * a if diagonal else E @ a
-    delta = R + float(b @ Ea)
-    tol = _POLISH_ULPS * EPS * (R + float(abs(b) @ (abs(Ea) if diagonal else abs(E) @ abs(a))))
+    Ea = E * a if diagonal else E.dot(a)
+    delta = R + float(b.dot(Ea))
+    tol = _POLISH_ULPS * EPS * (R + float(abs(b).dot(abs(Ea) if diagonal else abs(E).dot(abs(a)))))
     if abs(delta) <= tol:
         return _gram(face_factor(Zb, E))
-    al_be = Vp.T @ con.VW_z
+    al_be = Vp.T.dot(con.VW_z)
     al, be = al_be[:, 0], al_be[:, 1]
-    dD = 0.5 * (float(b @ al) * float(be @ a) + float(b @ be) * float(al @ a))  # b' M a
+    dD = 0.5 * (float(b.dot(al)) * float(be.dot(a)) + float(b.dot(be)) * float(al.dot(a)))  # b' M a
     if dD == 0 or not math.isfinite(dD):
         return _gram(face_factor(Zb, E))
-    M = al_be @ al_be[:, ::-1].T
+    M = al_be.dot(al_be[:, ::-1].T)
     M = 0.25 * (M + M.T)  # sym(al be')
     if diagonal:
         E = _identity(E.size) * E
@@ -524,8 +547,8 @@ def _polish_face(con: Constraint, Vp: np.ndarray, E: np.ndarray, R: float) -> np
         chol = _lapack.cholesky(E_new)
         if chol is None:
             break  # the step would leave the face: keep the last (still PSD) solution
-        E, factor = E_new, Zb @ chol
-        delta = R + float(b @ (E @ a))
+        E, factor = E_new, Zb.dot(chol)
+        delta = R + float(b.dot(E.dot(a)))
         if abs(delta) <= tol:
             break
     return _gram(face_factor(Zb, E) if factor is None else factor)

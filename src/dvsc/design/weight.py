@@ -74,6 +74,9 @@ Method = Literal["least_squares", "constrained"]
 Metric = Literal["reachability", "given"]
 METHODS: tuple[str, ...] = ("constrained", "least_squares")
 METRICS: tuple[str, ...] = ("reachability", "given")
+#: plants of the last few ``(A, b, metric)`` of :func:`nearest_weight` (:func:`_cached_plant`), oldest first
+_PLANTS: dict[tuple, engine.Plant] = {}
+_PLANTS_MAX = 16
 
 
 @dataclass(frozen=True, repr=False)
@@ -153,7 +156,7 @@ def tang_constraint(A: Any, B: Any, alpha: float, *, tol: float = engine.SINGULA
 
 def _tang(con: engine.Constraint) -> TangConstraint:
     T = con.plant.T
-    return TangConstraint(alpha=con.alpha, v=con.vs * T, w=con.ws * T, T=T)
+    return TangConstraint(alpha=con.alpha, v=con.vs * T, w=con.ws * T, T=T.copy())  # (plants may be cached)
 
 
 @dataclass(frozen=True, repr=False)
@@ -311,18 +314,49 @@ def _solve(plant: engine.Plant, Qd: np.ndarray, alpha: float, R: float, method: 
         Q_s, mult, mult_h, its = engine.solve_constrained(con, Xd, R, start)
     else:
         (Q_s, mult, mult_h), its = engine.solve_least_squares(con, Xd, R), 0
-    L_s, T = plant.L_s, plant.T
-    D = L_s.T @ Q_s @ L_s - Xd
+    L_s = plant.L_s
+    D = L_s.T.dot(Q_s).dot(L_s) - Xd
     D, x = D.ravel(), Xd.ravel()
-    dist, nxd = math.sqrt(float(D @ D)), math.sqrt(float(x @ x))
-    vs, ws = con.vs, con.ws
-    resid = abs(R + float(ws @ (Q_s @ vs))) / (R + float(abs(ws) @ (abs(Q_s) @ abs(vs))))
+    dist, nxd = math.sqrt(float(D.dot(D))), math.sqrt(float(x.dot(x)))
+    resid = abs(R + float(con.ws.dot(Q_s.dot(con.vs)))) / (R + float(con.aws.dot(abs(Q_s).dot(con.avs))))
     return WeightSolution(
         Q=Q_s / plant.TT, Qd=Qd, R=R, alpha=alpha, method=method, metric=plant.metric,
         multiplier=mult, distance=dist, relative_distance=dist / nxd if nxd > 0 else None,
-        constraint_residual=resid, iterations=its, L=L_s * T[:, None], metric_condition=plant.cond,
+        constraint_residual=resid, iterations=its, L=plant.L.copy(), metric_condition=plant.cond,
         constraint=_tang(con), start=mult_h,
     )
+
+
+def _cached_plant(A: np.ndarray, b: np.ndarray, metric: str) -> engine.Plant:
+    """``engine.Plant(A, b, metric)``, reused while the same bytes of ``A`` (C order) and ``b`` come again.
+
+    A design sweep (``Qd``, ``rho`` or ``R`` on one plant) repeats the plant
+    work (scaling, metric basis and its inverse, per ``alpha`` the constraint
+    vectors) on every call: about 55 us of a call at 4-8 states (measured: the
+    Chapter 5 call 119 us on a new plant, 66 us on a cached one). The key is
+    the exact bytes, so a hit gives bit for bit the plant a fresh build would;
+    nothing of a plant is handed out uncopied (:func:`_solve`, :func:`_tang`),
+    so results never share its arrays. The last :data:`_PLANTS_MAX` are kept.
+    """
+    key = (A.shape, A.tobytes(), b.tobytes(), metric)
+    plant = _PLANTS.get(key)
+    if plant is None:
+        plant = engine.Plant(A, b, metric)
+        while len(_PLANTS) >= _PLANTS_MAX:
+            try:
+                del _PLANTS[next(iter(_PLANTS))]
+            except (KeyError, RuntimeError, StopIteration):  # pragma: no cover - another thread got there
+                break
+        _PLANTS[key] = plant
+    return plant
+
+
+def _known_plant(A: Any, B: Any, metric: Any) -> engine.Plant | None:
+    """The cached plant of exactly these float64 ``A, B`` (checked when it was built: skip the checks), or None."""
+    if (type(A) is np.ndarray and type(B) is np.ndarray and A.dtype.char == "d" and B.dtype.char == "d"
+            and A.ndim == 2 and B.shape == (A.shape[0], 1) and type(metric) is str):
+        return _PLANTS.get((A.shape, A.tobytes(), B.tobytes(), metric))  # (B's bytes are those of b = B[:, 0])
+    return None
 
 
 @system_args("A", "B")
@@ -418,7 +452,8 @@ def nearest_weight(
     (module docstring). This is the inverse-optimal step of Tang's
     procedure (Section 2.4.2); :func:`dvsc.design.lqr_hyperplane` adds ``F``,
     ``G`` and the checks. One engine (:mod:`dvsc.design.engine`), about
-    0.1 ms for an 8-state plant.
+    0.1 ms for an 8-state plant; the plant work is kept for the last few
+    ``A, B`` (exact bytes), so a sweep over ``Qd``, ``R`` or ``alpha`` pays it once.
 
     Parameters
     ----------
@@ -460,10 +495,14 @@ def nearest_weight(
     >>> round(float(w.Q[0, 0]), 10), w.constraint_residual < 1e-15
     (0.5666666667, True)
     """
-    A, b = plant_arrays(A, B)
+    plant = _known_plant(A, B, metric)
+    if plant is None:
+        A, b = plant_arrays(A, B)
     Qd = weight_matrix(Qd, A.shape[0])
     R = positive(R, "R")
     choice(method, "method", METHODS)
     alpha = check_alpha(alpha)
     start_h = _start(start)
-    return _solve(engine.Plant(A, b, choice(metric, "metric", METRICS)), Qd, alpha, R, method, start_h)
+    if plant is None:
+        plant = _cached_plant(A, b, choice(metric, "metric", METRICS))
+    return _solve(plant, Qd, alpha, R, method, start_h)

@@ -276,6 +276,26 @@ def _point(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above,
     return POINT_REFINED
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _workspace(n, m, p):  # pragma: no cover - compiled
+    # W, X, Xo, R, ell, swp, Z, XN, YN, DI of _point
+    return (np.empty((n, n + m), dtype=np.complex128), np.empty((n, m), dtype=np.complex128),
+            np.empty((n, m), dtype=np.complex128), np.empty((n, m), dtype=np.complex128),
+            np.empty(max(n - 1, 0), dtype=np.complex128), np.empty(max(n - 1, 0), dtype=np.bool_),
+            np.empty((p, n), dtype=np.complex128), np.empty(m), np.empty(p), np.empty(n, dtype=np.complex128))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _points(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above, out, flags, k, j0, j1,
+            ws):  # pragma: no cover - compiled
+    W, X, Xo, R, ell, swp, Z, XN, YN, DI = ws
+    Hk, Bk, Ck, Qk, Ek, Bsk, Csk = Hq[k], Bq[k], Cq[k], Q[k], Es[k], Bs[k], Cs[k]
+    bk, ck, nk, ok, fk = bnorm[k], cnorm[k], normE[k], out[k], flags[k]
+    for j in range(j0, j1):
+        fk[j] = _point(Hk, Bk, Ck, Qk, Ek, Bsk, Csk, bk, ck, nk, d[j], refine_above,
+                       W, X, Xo, R, ell, swp, Z, XN, YN, DI, ok[j])
+
+
 @njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 def _kernel_parallel(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above, out, flags):  # pragma: no cover
     N, n, _ = Hq.shape
@@ -286,46 +306,16 @@ def _kernel_parallel(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_a
     for t in prange(N * nb):
         k = t // nb
         j0 = (t - k * nb) * _BLOCK
-        j1 = min(nw, j0 + _BLOCK)
-        W = np.empty((n, n + m), dtype=np.complex128)
-        X = np.empty((n, m), dtype=np.complex128)
-        Xo = np.empty((n, m), dtype=np.complex128)
-        R = np.empty((n, m), dtype=np.complex128)
-        ell = np.empty(max(n - 1, 0), dtype=np.complex128)
-        swp = np.empty(max(n - 1, 0), dtype=np.bool_)
-        Z = np.empty((p, n), dtype=np.complex128)
-        YN = np.empty(p)
-        XN = np.empty(m)
-        DI = np.empty(n, dtype=np.complex128)
-        Hk, Bk, Ck, Qk, Ek, Bsk, Csk = Hq[k], Bq[k], Cq[k], Q[k], Es[k], Bs[k], Cs[k]
-        bk, ck, nk, ok, fk = bnorm[k], cnorm[k], normE[k], out[k], flags[k]
-        for j in range(j0, j1):
-            fk[j] = _point(Hk, Bk, Ck, Qk, Ek, Bsk, Csk, bk, ck, nk, d[j], refine_above,
-                           W, X, Xo, R, ell, swp, Z, XN, YN, DI, ok[j])
+        _points(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above, out, flags, k, j0,
+                min(nw, j0 + _BLOCK), _workspace(n, m, p))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _kernel_serial(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above, out, flags):  # pragma: no cover
     N, n, _ = Hq.shape
-    m = Bq.shape[2]
-    p = Cq.shape[1]
-    nw = d.shape[0]
-    W = np.empty((n, n + m), dtype=np.complex128)
-    X = np.empty((n, m), dtype=np.complex128)
-    Xo = np.empty((n, m), dtype=np.complex128)
-    R = np.empty((n, m), dtype=np.complex128)
-    ell = np.empty(max(n - 1, 0), dtype=np.complex128)
-    swp = np.empty(max(n - 1, 0), dtype=np.bool_)
-    Z = np.empty((p, n), dtype=np.complex128)
-    YN = np.empty(p)
-    XN = np.empty(m)
-    DI = np.empty(n, dtype=np.complex128)
+    ws = _workspace(n, Bq.shape[2], Cq.shape[1])
     for k in range(N):
-        Hk, Bk, Ck, Qk, Ek, Bsk, Csk = Hq[k], Bq[k], Cq[k], Q[k], Es[k], Bs[k], Cs[k]
-        bk, ck, nk, ok, fk = bnorm[k], cnorm[k], normE[k], out[k], flags[k]
-        for j in range(nw):
-            fk[j] = _point(Hk, Bk, Ck, Qk, Ek, Bsk, Csk, bk, ck, nk, d[j], refine_above,
-                           W, X, Xo, R, ell, swp, Z, XN, YN, DI, ok[j])
+        _points(Hq, Bq, Cq, Q, Es, Bs, Cs, bnorm, cnorm, normE, d, refine_above, out, flags, k, 0, d.shape[0], ws)
 
 
 def solve_points(

@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..errors import InputError
-from ._common import as_poly, check_nonnegative, check_positive, statespace
+from ._common import as_poly, check_nonnegative, check_positive, statespace, zoh
 
 __all__ = [
     "GohParameters",
@@ -182,10 +182,7 @@ def goh_matrices(p: GohParameters | None = None, *, ts: float | None = None) -> 
     if not isinstance(p, GohParameters):
         raise InputError(f"p must be a GohParameters; got {type(p).__name__}")
     A, B, C, D = tf2ss(np.array(p.num), np.array(p.den))
-    if ts is not None:
-        from ..lti import c2d  # same reason as above
-
-        A, B = c2d(A, B, check_positive("goh_matrices", "ts", ts))
+    A, B = zoh("goh_matrices", A, B, ts)
     return A, B, C, D
 
 
@@ -389,10 +386,7 @@ def disk_drive_matrices(p: DiskDriveParameters | None = None, *, ts: float | Non
     B = np.array([[0.0], [0.0], [0.0], [p.gain]])
     C = np.array([[1.0, p.b, p.a, 0.0]])
     D = np.zeros((1, 1))
-    if ts is not None:
-        from ..lti import c2d  # dvsc.lti imports scipy.linalg (~0.4 s); models alone stay light
-
-        A, B = c2d(A, B, check_positive("disk_drive_matrices", "ts", ts))
+    A, B = zoh("disk_drive_matrices", A, B, ts)
     return A, B, C, D
 
 

@@ -39,6 +39,7 @@ from .._result import Result
 from .._validate import as_positive, as_scalar
 from ..errors import InputError
 from ..lti import c2d, c2d_delay
+from ._common import modal_blocks, mode_triple
 
 __all__ = ["Actuator", "DualStagePlant", "dual_stage_plant", "actuator_matrices", "example_vcm", "example_pzt",
            "example_dual_stage", "toy_dual_stage", "OUTPUTS", "INPUTS"]
@@ -49,24 +50,7 @@ OUTPUTS = ("position", "pzt")
 INPUTS = ("u_vcm", "u_pzt")
 #: two sample times this close (relative) are one rate (25e-6 and 1 / 40e3)
 _TS_RTOL = 1e-9
-
-
-def _mode(m: Any, owner: str, i: int) -> tuple[float, float, float]:
-    if isinstance(m, Mapping):
-        m = (m.get("gain"), m.get("frequency_hz"), m.get("damping"))
-    elif hasattr(m, "frequency_hz"):
-        m = (m.gain, m.frequency_hz, m.damping)
-    try:
-        g, f, z = m
-    except (TypeError, ValueError):
-        raise InputError(f"{owner}.modes[{i}] must be a (gain, frequency_hz, damping) triple or a mapping; "
-                         f"got {m!r}") from None
-    g = as_scalar(g, f"{owner}.modes[{i}].gain")
-    f = as_scalar(f, f"{owner}.modes[{i}].frequency_hz")
-    z = as_scalar(z, f"{owner}.modes[{i}].damping")
-    if f < 0 or z < 0:
-        raise InputError(f"{owner}.modes[{i}]: frequency_hz and damping must be >= 0; got {f:g} and {z:g}")
-    return g, f, z
+_ACCEPTED = "a (gain, frequency_hz, damping) triple or a mapping"
 
 
 @dataclass(frozen=True)
@@ -101,7 +85,7 @@ class Actuator:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"actuator name must be a non-empty string; got {self.name!r}")
-        ms = tuple(_mode(m, self.name, i) for i, m in enumerate(self.modes))
+        ms = tuple(mode_triple(m, f"{self.name}.modes[{i}]", _ACCEPTED) for i, m in enumerate(self.modes))
         if not ms:
             raise InputError(f"{self.name}.modes must contain at least one mode")
         object.__setattr__(self, "modes", ms)
@@ -168,17 +152,7 @@ def actuator_matrices(act: Actuator) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """
     if not isinstance(act, Actuator):
         raise InputError(f"expected an Actuator; got {type(act).__name__}")
-    k = len(act.modes)
-    A, B, C = np.zeros((2 * k, 2 * k)), np.zeros((2 * k, 1)), np.zeros((1, 2 * k))
-    for i, (g, f, z) in enumerate(act.modes):
-        w = 2 * math.pi * f
-        A[2 * i, 2 * i + 1] = 1.0
-        if w:
-            A[2 * i + 1, 2 * i] = -w * w
-            A[2 * i + 1, 2 * i + 1] = -2 * z * w
-        B[2 * i + 1, 0] = act.gain * g
-        C[0, 2 * i] = 1.0
-    return A, B, C
+    return modal_blocks([(act.gain * g, f, z) for g, f, z in act.modes])
 
 
 def _sample(act: Actuator, ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..errors import InputError
-from ._common import check_nonnegative, check_positive, statespace
+from ._common import check_nonnegative, check_positive, statespace, zoh
 
 __all__ = [
     "WindageParameters",
@@ -229,10 +229,7 @@ def windage_matrices(p: WindageParameters | None = None, *, ts: float | None = N
 
     num, den = windage_transfer_function(p)
     A, B, C, D = tf2ss(num, den)
-    if ts is not None:
-        from ..lti import c2d  # same reason as above
-
-        A, B = c2d(A, B, check_positive("windage_matrices", "ts", ts))
+    A, B = zoh("windage_matrices", A, B, ts)
     return A, B, C, D
 
 

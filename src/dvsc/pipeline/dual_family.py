@@ -11,18 +11,15 @@ over temperature (every mode frequency and damping of both actuators:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Sequence
-
-import numpy as np
 
 from .._format import num
 from .._result import Result
 from .._validate import as_positive
 from ..analysis.mimo import MimoAnalysis, dual_loop, mimo_analysis
 from ..errors import InputError
-from .servo_parts import ServoSetup
+from .servo_parts import ServoSetup, family_figures
 
 __all__ = ["TEMPERATURES", "dual_family", "FAMILY_FIGURES", "DualFamily", "evaluate_dual_family"]
 
@@ -156,24 +153,8 @@ def evaluate_dual_family(members: Sequence[tuple], controllers: dict, setup: Ser
         rows = {c: tuple(mimo_analysis(dual_loop(mp, k, disturbances=setup.disturbances), name=c, member=mn,
                                        track_pitch=setup.track_pitch) for mn, mp in members)
                 for c, k in controllers.items()}
-    mean, worst, wm, ns = {}, {}, {}, {}
-    for c, rs in rows.items():
-        mean[c], worst[c] = {}, {}
-        for key, high in FAMILY_FIGURES.items():
-            vals = [(getattr(r, key), r.member) for r in rs if r.stable and getattr(r, key) is not None
-                    and math.isfinite(getattr(r, key))]
-            if not vals:
-                continue
-            mean[c][key] = float(np.mean([v for v, _ in vals]))
-            v, m = (max(vals) if high else min(vals)) if key != "gm_db" else min(vals, key=lambda t: abs(t[0]))
-            worst[c][key] = {"value": float(v), "member": m}
-        ns[c] = sum(r.stable for r in rs)
-        bad = [r for r in rs if not r.stable]
-        if bad:
-            b = max(bad, key=lambda r: r.spectral_radius)
-            wm[c] = (b.member, f"closed loop UNSTABLE ({b.unstable_reason})")
-        elif rs:
-            b = max(rs, key=lambda r: r.three_sigma)
-            wm[c] = (b.member, f"largest 3-sigma PES {num(b.three_sigma)}")
+    mean, worst, ns, worst_row = family_figures(rows, FAMILY_FIGURES, "gm_db")
+    wm = {c: (b.member, f"closed loop UNSTABLE ({b.unstable_reason})" if not b.stable
+              else f"largest 3-sigma PES {num(b.three_sigma)}") for c, b in worst_row.items()}
     mnames = tuple(names) if names else tuple(r.member for r in next(iter(rows.values()), ()))
     return DualFamily(tuple(rows), mnames, dict(rows), mean, worst, wm, ns)

@@ -17,7 +17,6 @@ velocity contribution, ``p' = v``, ``v' = -w^2 p - 2 zeta w v + g u``, and
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -29,6 +28,7 @@ from .._result import Result
 from .._validate import SystemData, as_positive, as_scalar, as_system, reject_text
 from ..errors import InputError
 from ..lti import c2d, c2d_delay, tf2ss
+from ..models._common import modal_blocks, mode_triple
 
 __all__ = [
     "Mode",
@@ -179,20 +179,8 @@ def _names(n: int) -> tuple[str, ...]:
 def _as_mode(m: Any, i: int) -> Mode:
     if isinstance(m, Mode):
         return m
-    if isinstance(m, Mapping):
-        m = (m.get("gain"), m.get("frequency_hz"), m.get("damping"))
-    elif hasattr(m, "frequency_hz"):
-        m = (m.gain, m.frequency_hz, m.damping)
-    try:
-        g, f, z = m
-    except (TypeError, ValueError):
-        raise InputError(f"modes[{i}] must be a Mode, a (gain, frequency_hz, damping) triple or a mapping; "
-                         f"got {m!r}") from None
-    f = as_scalar(f, f"modes[{i}].frequency_hz")
-    z = as_scalar(z, f"modes[{i}].damping")
-    if f < 0 or z < 0:
-        raise InputError(f"modes[{i}]: frequency_hz and damping must be >= 0; got {f:g} and {z:g}")
-    return Mode(as_scalar(g, f"modes[{i}].gain"), f, z)
+    accepted = "a Mode, a (gain, frequency_hz, damping) triple or a mapping"
+    return Mode(*mode_triple(m, f"modes[{i}]", accepted, gain_first=False))
 
 
 def modal_realization(modes: Sequence[Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -222,19 +210,7 @@ def modal_realization(modes: Sequence[Any]) -> tuple[np.ndarray, np.ndarray, np.
     ms = [_as_mode(m, i) for i, m in enumerate(modes)]
     if not ms:
         raise InputError("modes must contain at least one mode")
-    k = len(ms)
-    A = np.zeros((2 * k, 2 * k))
-    B = np.zeros((2 * k, 1))
-    C = np.zeros((1, 2 * k))
-    for i, m in enumerate(ms):
-        w = 2 * math.pi * m.frequency_hz
-        A[2 * i, 2 * i + 1] = 1.0
-        if w:  # a rigid-body mode keeps exact zeros (not -0.0)
-            A[2 * i + 1, 2 * i] = -w * w
-            A[2 * i + 1, 2 * i + 1] = -2 * m.damping * w
-        B[2 * i + 1, 0] = m.gain
-        C[0, 2 * i] = 1.0
-    return A, B, C
+    return modal_blocks([(m.gain, m.frequency_hz, m.damping) for m in ms])
 
 
 def _delay_fraction(input_delay: Any) -> float:

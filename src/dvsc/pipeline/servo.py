@@ -39,7 +39,7 @@ from ..analysis.servo import frequency_grid, loop_margins, servo_loop
 from ..design.implemented import ImplementedController, implemented_controller
 from ..errors import InputError
 from .plant import SampledPlant
-from .servo_parts import JOINT, ServoSetup
+from .servo_parts import JOINT, ServoSetup, family_figures
 
 __all__ = ["dvsc_controller", "LoopEvaluation", "evaluate_loop", "with_samples", "ServoFamily", "summarise_family",
            "evaluate_family", "loop_of", "controller_export", "MEMBER_FIGURES"]
@@ -389,27 +389,12 @@ def summarise_family(rows: dict) -> ServoFamily:
     """
     ctrls = tuple(rows)
     members = tuple(r.member for r in next(iter(rows.values()))) if rows else ()
-    mean, worst, wm, ns = {}, {}, {}, {}
-    for c, rs in rows.items():
-        mean[c], worst[c] = {}, {}
-        for key, high in MEMBER_FIGURES.items():
-            vals = [(getattr(r, key), r.member) for r in rs if r.stable and getattr(r, key) is not None
-                    and math.isfinite(getattr(r, key))]
-            if not vals:
-                continue
-            mean[c][key] = float(np.mean([v for v, _ in vals]))
-            if key == "gain_margin_db":
-                v, n = min(vals, key=lambda t: abs(t[0]))
-            else:
-                v, n = max(vals) if high else min(vals)
-            worst[c][key] = {"value": float(v), "member": n}
-        ns[c] = sum(r.stable for r in rs)
-        bad = [r for r in rs if not r.stable]
-        if bad:
-            b = max(bad, key=lambda r: r.spectral_radius)
+    mean, worst, ns, worst_row = family_figures(rows, MEMBER_FIGURES, "gain_margin_db")
+    wm = {}
+    for c, b in worst_row.items():
+        if not b.stable:
             wm[c] = (b.member, f"closed loop UNSTABLE ({b.unstable_reason})")
-        elif rs:
-            b = max(rs, key=lambda r: r.three_sigma)
+        else:
             pct = f" = {percent(b.three_sigma_percent)} of track" if b.three_sigma_percent is not None else ""
             wm[c] = (b.member, f"largest 3-sigma PES {num(b.three_sigma)}{pct}")
     return ServoFamily(ctrls, members, dict(rows), mean, worst, wm, ns)

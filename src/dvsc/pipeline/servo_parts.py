@@ -18,6 +18,7 @@ controller period ``ts``:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -149,3 +150,33 @@ class ServoSetup(Result):
                 "baseline": None if self.baseline is None else self.baseline.name, "track_pitch": self.track_pitch,
                 "output": self.output, "combine": self.combine, "simulate_steps": self.simulate_steps,
                 "transient_steps": self.transient_steps, "seed": self.seed, "unit": self.unit}
+
+
+def family_figures(rows: dict, figures: dict, abs_key: str) -> tuple[dict, dict, dict, dict]:
+    """Per controller of ``rows`` (name -> analyses of the members): mean, worst, stable count, worst row.
+
+    ``figures``: figure -> larger is worse; the worst of ``abs_key`` is the one nearest 0. The mean and the
+    worst are over the stable members with a finite value; the worst row is the least stable one, or else
+    the one with the largest ``three_sigma``.
+    """
+    mean, worst, n_stable, worst_row = {}, {}, {}, {}
+    for c, rs in rows.items():
+        mean[c], worst[c] = {}, {}
+        for key, high in figures.items():
+            vals = [(getattr(r, key), r.member) for r in rs if r.stable and getattr(r, key) is not None
+                    and math.isfinite(getattr(r, key))]
+            if not vals:
+                continue
+            mean[c][key] = float(np.mean([v for v, _ in vals]))
+            if key == abs_key:
+                v, m = min(vals, key=lambda t: abs(t[0]))
+            else:
+                v, m = max(vals) if high else min(vals)
+            worst[c][key] = {"value": float(v), "member": m}
+        n_stable[c] = sum(r.stable for r in rs)
+        bad = [r for r in rs if not r.stable]
+        if bad:
+            worst_row[c] = max(bad, key=lambda r: r.spectral_radius)
+        elif rs:
+            worst_row[c] = max(rs, key=lambda r: r.three_sigma)
+    return mean, worst, n_stable, worst_row

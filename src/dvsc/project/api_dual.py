@@ -14,7 +14,12 @@ constraints, :mod:`dvsc.project.build_dual`), then the arguments, and only then 
   every member (:func:`dvsc.pipeline.dual_sim.simulate_dual`), the design from the cache when it
   matches the file (else it is designed first);
 * ``sweep``: the DVSC over the ``[sweep]`` grid of target crossover x PZT weight, the other values
-  those of the cached choice.
+  those of the cached choice;
+* ``export``: the chosen DVSC as C99 code (:mod:`dvsc.export.c_dual`: inputs head position and
+  target, outputs the VCM and PZT commands after the controller's input blocks, the per-channel
+  boundary-layer law, the PZT command limit ``stroke / |PZT static gain|`` with back-calculation and
+  the ``[pes]`` start-up of ``transient_steps``, all as in ``simulate``) and ``controller.json`` (its
+  matrices, :func:`dvsc.export.c_dual.multi_controller_export`), in ``out/export/``.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ from .results_dual import DualCheckResult, DualDesignRun, DualSimulationRun, Dua
 from .schema import read_design_bytes
 from .schema_dual import parse_dual_design
 
-__all__ = ["check_dual_file", "design_dual_file", "simulate_dual_file", "sweep_dual_file"]
+__all__ = ["check_dual_file", "design_dual_file", "simulate_dual_file", "sweep_dual_file", "export_dual_file"]
 
 Progress = Callable[[str], None] | None
 
@@ -266,3 +271,79 @@ def sweep_dual_file(path: str | Path, *, out: str | Path | None = None, design: 
 
         write_dual_sweep(res, out)
     return res
+
+
+def export_dual_file(path: str | Path, *, out: str | Path, format: str = "c", prefix: str = "dvsc",
+                     design: str | Path | None = None, progress: Progress = None) -> Any:
+    """``dvsc export FILE --out DIR`` of a two-actuator file: the chosen DVSC as C99 code (module docstring).
+
+    The design is reused from ``out/.cache`` or ``design`` when it was computed for this very file
+    (else the searches run first, as ``dvsc simulate``).
+
+    Parameters
+    ----------
+    path : str or Path
+    out : str or Path
+        The files go to ``out/export/``: ``<prefix>.h``, ``<prefix>.c``, ``controller.json``.
+    format : {"c"}
+    prefix : str
+        C identifier of the generated functions and types.
+    design : str or Path, optional
+        A ``design.json`` of this file.
+    progress : callable, optional
+
+    Returns
+    -------
+    ExportResult
+        Of :mod:`dvsc.project.api_export` (``controller`` the MultiImplementedController).
+
+    Raises
+    ------
+    InputError
+        ``out`` is not a directory, an unknown format or a bad prefix (before any work).
+    DesignFileError
+        A problem of the file, a ``design`` of another file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> export_dual_file("examples/dual_stage.toml", out=d, format="py")
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.InputError: --format 'py': expected one of c
+    """
+    from ..errors import InputError
+    from ..export.c import _ident
+    from .api_export import FORMATS, ExportResult
+
+    check_out_dir(out)
+    if format not in FORMATS:
+        raise InputError(f"--format {format!r}: expected one of {', '.join(FORMATS)}")
+    _ident(prefix)
+    say = _say(progress)
+    chk, key = _check(path)
+    spec = chk.spec
+    choice, source = _choice(chk, key, out=out, design=design, say=say)
+    from .._fs import dump_json
+    from ..export.c_dual import multi_c_code, multi_controller_export
+    from ..pipeline.dual_design import redesign  # design-time only
+    from .output import _publish
+
+    d, _ = redesign(chk.plant, chk.setup, settings_of(spec), choice)
+    pl = chk.plant
+    u_max = None if (pl.stroke is None or not np.isfinite(pl.pzt.dc_gain)) else float(pl.stroke / abs(pl.pzt.dc_gain))
+    kw = {"u_max": u_max, "limited": 1, "settle_steps": int(chk.setup.transient_steps)}
+    k, blocks = d.controller, d.plant.input_blocks
+    code = multi_c_code(k, blocks, prefix=prefix, name=f"{spec.name} ({spec.path})", **kw)
+    names = [f"{prefix}.h", f"{prefix}.c", "controller.json"]
+    doc = {"file": spec.path, "choice": choice, "stroke": pl.stroke,
+           "controller": multi_controller_export(k, blocks, **kw)}
+
+    def build(folder: Path) -> None:
+        (folder / names[0]).write_text(code.header, encoding="utf-8")
+        (folder / names[1]).write_text(code.source, encoding="utf-8")
+        (folder / names[2]).write_text(dump_json(doc), encoding="utf-8")
+
+    folder = _publish(out, "export", build, spec.name)
+    return ExportResult(spec.path, format, tuple(str(folder / n) for n in names), k, source)

@@ -99,11 +99,16 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
     """
     from ..export.c import _ident
 
+    from . import api
+
+    if api._dual(path):  # a two-actuator file: its own exporter (the multi-input law per channel)
+        from .api_dual import export_dual_file
+
+        return export_dual_file(path, out=out, format=format, prefix=prefix, design=design, progress=progress)
     check_out_dir(out)
     if format not in FORMATS:
         raise InputError(f"--format {format!r}: expected one of {', '.join(FORMATS)}")
     _ident(prefix)
-    from . import api  # the design steps (and their imports) only after the arguments are checked
     from ..pipeline.servo import controller_export, dvsc_controller
     from ..pipeline.servo_parts import ServoSetup
 

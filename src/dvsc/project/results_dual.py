@@ -19,7 +19,7 @@ from .schema_dual import refusal
 __all__ = ["DualCheckResult", "DualDesignRun", "DualSimulationRun", "DualSweepRun", "SINGLE_TOOLS"]
 
 #: The tools that design one actuator only (named in the refusal).
-SINGLE_TOOLS = "dvsc tune, campaign and export"
+SINGLE_TOOLS = "dvsc tune and campaign"
 
 
 def _actuator_line(a: Any, ts: float, unit: str) -> str:
@@ -58,7 +58,7 @@ class DualCheckResult(Result):
     Traceback (most recent call last):
     ...
     dvsc.errors.DesignFileError: d.toml: 1 problem(s)
-      - d.toml: dual_stage: a two-actuator (dual-stage) design file; dvsc tune, campaign and export handle one actuator only (two actuators: dvsc check, design, simulate and sweep)
+      - d.toml: dual_stage: a two-actuator (dual-stage) design file; dvsc tune and campaign handle one actuator only (two actuators: dvsc check, design, simulate, sweep and export)
     """
 
     spec: Any

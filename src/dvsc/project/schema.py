@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field, TypeAdapter, ValidationError
+from pydantic import Field, TypeAdapter
 
 from .._result import Result
 from ..errors import DesignFileError
@@ -58,7 +58,7 @@ from .schema_loop import (
     PlainObserver,
     TargetSpec,
 )
-from .schema_messages import render_errors, unknown_key
+from .schema_messages import unknown_key, validate_sections
 from .schema_plant import NAMED_MODELS, ModeSpec, PlantSpec
 from .schema_scenarios import ScenarioSpec, SignalSpec
 from .schema_campaign import CampaignSpec, CampaignTable
@@ -376,12 +376,6 @@ def _sections() -> dict[str, Any]:
     return {name: hints[name] for name in DesignFile.__pydantic_fields__}
 
 
-def _adapter(name: str, tp: Any) -> TypeAdapter:
-    if name not in _ADAPTERS:
-        _ADAPTERS[name] = TypeAdapter(tp)
-    return _ADAPTERS[name]
-
-
 def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
     """Validate a parsed design file; raise one DesignFileError listing every problem.
 
@@ -421,23 +415,11 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
     if "dual_stage" in doc:  # a two-actuator file: dvsc.project.api_dual designs it; one-actuator tools refuse it
         from .schema_dual import refusal  # schema_dual imports this module (MetaSpec)
 
-        raise refusal(path, "dvsc tune, campaign and export")
+        raise refusal(path, "dvsc tune and campaign")
     sections = _sections()
     problems = [unknown_key(k, k, list(sections)) for k in doc if k not in sections]
-    got: dict[str, Any] = {}
-    for name, tp in sections.items():
-        info = DesignFile.__pydantic_fields__[name]
-        if name not in doc:
-            if info.is_required():
-                what = "an array of tables" if name == "scenarios" else f"a table [{name}]"
-                problems.append(f"{name}: missing; expected {what} ({info.description})")
-            else:
-                got[name] = info.get_default(call_default_factory=True)
-            continue
-        try:
-            got[name] = _adapter(name, tp).validate_python(doc[name])
-        except ValidationError as exc:
-            problems += render_errors(exc.errors(include_url=False), DesignFile, doc, prefix=(name,))
+    got, more = validate_sections(doc, sections, DesignFile, _ADAPTERS, array="scenarios")
+    problems += more
     spec_parts, more = cross_checks(got, doc)
     problems += more
     if problems:

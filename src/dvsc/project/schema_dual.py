@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BeforeValidator, Field, TypeAdapter, ValidationError
+from pydantic import BeforeValidator, Field, TypeAdapter
 
 from .._result import Result
 from ..errors import DesignFileError
@@ -42,7 +42,7 @@ from .schema import MetaSpec
 from .schema_base import LIMITS, Bool, Checked, Num, Text, bad, fld, note, section, vector
 from .schema_family import RangeSpec, Values
 from .schema_loop import FrequencySpec
-from .schema_messages import render_errors, unknown_key
+from .schema_messages import unknown_key, validate_sections
 from .schema_plant import ModeSpec
 from .schema_servo import Disturbances, PesSpec
 
@@ -110,7 +110,7 @@ def refusal(path: str, what: str) -> DesignFileError:
     'd.toml: dual_stage: a two-actuator (dual-stage) design file;'
     """
     return DesignFileError(path, [f"{path}: {DUAL_KEY}: a two-actuator (dual-stage) design file; {what} handle one "
-                                  "actuator only (two actuators: dvsc check, design, simulate and sweep)"])
+                                  "actuator only (two actuators: dvsc check, design, simulate, sweep and export)"])
 
 
 _Alpha = Annotated[float, Field(strict=True, gt=-1.0, lt=0.0, allow_inf_nan=False)]
@@ -482,22 +482,8 @@ def parse_dual_design(doc: dict, path: str = "<design>") -> DualDesignSpec:
             problems.append(f"{k}: not used in a two-actuator design file ({SINGLE_ONLY[k]})")
         else:
             problems.append(unknown_key(k, k, list(sections)))
-    got: dict[str, Any] = {}
-    for name, tp in sections.items():
-        info = DualDesignFile.__pydantic_fields__[name]
-        if name not in doc:
-            if info.is_required():
-                what = "an array of tables" if name == "disturbances" else f"a table [{name}]"
-                problems.append(f"{name}: missing; expected {what} ({info.description})")
-            else:
-                got[name] = info.get_default(call_default_factory=True)
-            continue
-        if name not in _ADAPTERS:
-            _ADAPTERS[name] = TypeAdapter(tp)
-        try:
-            got[name] = _ADAPTERS[name].validate_python(doc[name])
-        except ValidationError as exc:
-            problems += render_errors(exc.errors(include_url=False), DualDesignFile, doc, prefix=(name,))
+    got, more = validate_sections(doc, sections, DualDesignFile, _ADAPTERS, array="disturbances")
+    problems += more
     problems += _nyquist_problems(got)
     if "disturbances" in got:
         problems += _disturbance_problems(got["disturbances"])

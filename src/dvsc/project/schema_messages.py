@@ -25,11 +25,11 @@ import types
 import typing
 from typing import Any, Literal, Union
 
-from pydantic import Tag
+from pydantic import Tag, TypeAdapter, ValidationError
 
 from .schema_base import Choice
 
-__all__ = ["render_errors", "show", "unknown_key", "key_path", "near", "section_fields", "unwrap_type"]
+__all__ = ["render_errors", "validate_sections", "show", "unknown_key", "key_path", "near", "section_fields", "unwrap_type"]
 
 _NONE = object()
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -312,6 +312,34 @@ def render_errors(errors: list[dict], root: type, raw: dict, *, prefix: tuple = 
             for k, m in _common_fields(root, raw, loc, end):
                 out.setdefault(k, m)
     return list(out.values())
+
+
+
+def validate_sections(doc: dict, sections: dict[str, Any], root: type, adapters: dict[str, TypeAdapter], *,
+                      array: str) -> tuple[dict[str, Any], list[str]]:
+    """``(values, problems)``: each of ``sections`` (name -> type) of a file's ``doc`` validated.
+
+    A missing section takes its default, or is a problem when ``root`` (the file class) requires it;
+    ``array`` names the section that is an array of tables; ``adapters`` caches one ``TypeAdapter`` a name.
+    """
+    got: dict[str, Any] = {}
+    problems: list[str] = []
+    for name, tp in sections.items():
+        info = root.__pydantic_fields__[name]
+        if name not in doc:
+            if info.is_required():
+                what = "an array of tables" if name == array else f"a table [{name}]"
+                problems.append(f"{name}: missing; expected {what} ({info.description})")
+            else:
+                got[name] = info.get_default(call_default_factory=True)
+            continue
+        if name not in adapters:
+            adapters[name] = TypeAdapter(tp)
+        try:
+            got[name] = adapters[name].validate_python(doc[name])
+        except ValidationError as exc:
+            problems += render_errors(exc.errors(include_url=False), root, doc, prefix=(name,))
+    return got, problems
 
 
 _COMMON: dict[tuple, Any] = {}
