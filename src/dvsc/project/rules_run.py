@@ -58,14 +58,33 @@ def rules_design(chk: Any, members: list, say: Callable[[str], None]) -> Any:
 
     spec = chk.spec
     _need_disturbances(chk, "rules")
-    say("designing by the rules (issue 11)")
     s = chk.servo
+    if spec.rules.robust:
+        return _robust(chk, members, say)
+    say("designing by the rules (issue 11)")
     try:
         return auto_design(chk.plant, s.disturbances, members=members if spec.rules.family else (),
                            track_pitch=s.track_pitch, input_blocks=s.input_blocks, output_blocks=s.output_blocks,
                            **spec.rules.auto_design_kwargs())
     except (DvscError, np.linalg.LinAlgError) as exc:
         raise DesignFileError(spec.path, [f"{spec.path}: rules: no design: {_first_line(exc)}"]) from exc
+
+
+def _robust(chk: Any, members: list, say: Callable[[str], None]) -> Any:
+    """``[rules] robust = true``: :func:`dvsc.pipeline.robust.robust_design` on the file's plant and family."""
+    from ..pipeline.robust import robust_design  # design-time only
+    from .schema_rules import _floors
+
+    spec, s = chk.spec, chk.servo
+    given = (spec.source.get("rules") or {}).get("integral")  # not given: both structures, the PES chooses
+    say("designing by the robust rules (notches on the modes above crossover, the worst member's PES)")
+    try:
+        return robust_design(chk.plant, s.disturbances, members=members if spec.rules.family else (),
+                             track_pitch=s.track_pitch, input_blocks=s.input_blocks, output_blocks=s.output_blocks,
+                             floors=_floors(spec.rules), integral="auto" if given is None else bool(given),
+                             integrator_ratio=spec.rules.integrator_ratio)
+    except (DvscError, np.linalg.LinAlgError) as exc:
+        raise DesignFileError(spec.path, [f"{spec.path}: rules: no robust design: {_first_line(exc)}"]) from exc
 
 
 def optimize_design(chk: Any, members: list, rules: Any, baseline: Any, say: Callable[[str], None]) -> Any:

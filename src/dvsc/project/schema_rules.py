@@ -67,7 +67,7 @@ class RulesSpec(Checked):
     rule : str
     rho_min, rho_max : float
     refine : int
-    family : bool
+    family, robust : bool
     gain_margin_db, phase_margin_deg, peak_sensitivity_db : float
 
     Examples
@@ -102,6 +102,9 @@ class RulesSpec(Checked):
     rho_max: _Pos = fld(RULES_DEFAULTS["rho_max"], "largest rho scanned, relative to the plant's gain scale")
     refine: Annotated[int, Field(strict=True, ge=0, le=52)] = fld(6, "bisection steps between decades, 0..52")
     family: Bool = fld(True, "with a [family]: admit only a rho stable with the floors on every member")
+    robust: Bool = fld(False, "stabilize the modes above crossover by gain (a reduced design model, automatic "
+                       "notches sized over the family) and choose by the worst member's PES with the floors on "
+                       "every plant (dvsc.pipeline.robust); integral action is then chosen too unless given")
     gain_margin_db: Num = fld(RULES_DEFAULTS["gain_margin_db"], "gain-margin floor of the implemented loop",
                               unit="dB")
     phase_margin_deg: Num = fld(RULES_DEFAULTS["phase_margin_deg"], "phase-margin floor", unit="deg")

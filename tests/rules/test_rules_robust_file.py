@@ -1,0 +1,48 @@
+"""``[rules] robust = true`` in a design file: ``dvsc design`` runs :func:`dvsc.pipeline.robust.robust_design`
+and scores THAT controller next to the baseline (README "design rules").
+
+The file (``robust_small.toml`` beside this test) is the cheap drive of test_rules_robust.py (rigid body +
+modes at 3.1 and 7.4 kHz, +-5 % frequency x +-15 % gain: 5 plants); one design, ~15 CPU s.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from dvsc.cli import run
+
+FILE = Path(__file__).with_name("robust_small.toml")
+
+
+@pytest.fixture(scope="module")
+def design(tmp_path_factory):
+    out = tmp_path_factory.mktemp("robust") / "out"
+    rc = run(["design", str(FILE), "--out", str(out), "-q"])
+    assert rc == 0
+    return json.loads((out / "design" / "design.json").read_text())
+
+
+def test_robust_rules_are_the_dvsc_that_runs(design):
+    r = design["rules"]
+    assert r["removed"] and r["notches"]  # the modes above crossover are gain-stabilized by automatic notches
+    assert r["score"]["feasible"]
+    fam = design["servo"]["family"]
+    assert fam["n_stable"]["DVSC"] == len(fam["members"]) == 5
+    # the servo evaluation of the controller that runs equals the design's own score, member by member
+    # (the same loop assembled twice: rounding only; the file has no sample-file disturbances)
+    score = {m["name"]: m["three_sigma"] for m in r["score"]["members"]}
+    rows = {row["member"]: row for row in fam["rows"]["DVSC"]}
+    for name, row in rows.items():
+        key = "nominal" if name.startswith("nominal") else name
+        assert row["three_sigma"] == pytest.approx(score[key], rel=1e-9), name
+    # the floors (GM 6 dB, PM 30 deg, peak |S| 6 dB, the rules' defaults) hold on every plant
+    for row in rows.values():
+        assert row["gain_margin_db"] >= 6.0 and row["phase_margin_deg"] >= 30.0 and row["peak_sensitivity_db"] <= 6.0
+    assert any("robust = true" in n for n in design["servo"]["notes"])
+
+
+def test_integral_given_in_the_file_is_kept(design):
+    assert design["rules"]["integral_action"] is False  # the file says integral = false: not searched
