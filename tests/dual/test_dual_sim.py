@@ -58,16 +58,19 @@ def test_dvsc_with_the_stroke_limit(plant, setup, dvsc_design):
     """A stroke of half the PZT's 3-sigma: the loop pushes against it 15 % of the time."""
     k = dvsc_design.controller
     small = 0.5 * dvsc_design.analysis.pzt_three_sigma
-    # the linear part of the law (inside the layers), the PZT voltage clipped and the observer told (back-calculation)
+    # the linear part of the law (inside the layers), the PZT voltage clipped behind the anti-windup
     r = simulate_dual(plant, k, setup, n_steps=4096, stroke=small, linear=True, name="DVSC")
     assert r.max_displacement <= small and r.fraction_at_limit > 0.05 and r.fraction_command_limited > 0
     assert np.all(np.abs(r.u[:, 1]) <= small / plant.pzt.dc_gain * (1 + 1e-15))
     assert np.isfinite(r.three_sigma) and "stroke limit" in r.summary()
-    # the full law does not recover: outside its layers it cancels S through (G B)^-1 each step, which the clipped
-    # PZT cannot follow; the run says so (a typed error) instead of returning NaN. With the relative weights the PZT
-    # carries the loop above ~400 Hz; H13's absolute weights (the VCM carries it) survive the same stroke.
+    # the full law recovers with the anti-windup (tests/dual/test_dual_windup.py); without it (the PZT command
+    # back-calculated into the observer) it does not: with the PZT held, the VCM row of the law alone leaves the
+    # loop unstable, and the run says so (a typed error) instead of returning NaN. With the relative weights the
+    # PZT carries the loop above ~400 Hz; H13's absolute weights (the VCM carries it) survive the same stroke.
+    full = simulate_dual(plant, k, setup, n_steps=4096, stroke=small, name="DVSC")
+    assert full.fraction_at_limit > 0.05 and full.max_displacement <= small and np.isfinite(full.three_sigma)
     with pytest.raises(SimulationError, match="diverged"):
-        simulate_dual(plant, k, setup, n_steps=4096, stroke=small, name="DVSC")
+        simulate_dual(plant, k, setup, n_steps=4096, stroke=small, anti_windup=False, name="DVSC")
     vcm_heavy = design_dual_dvsc(plant, dvsc_design.target, setup=setup, rho=1e6, pzt_weight=1.0, weights="absolute")
     small = 0.5 * vcm_heavy.analysis.pzt_three_sigma
     r = simulate_dual(plant, vcm_heavy.controller, setup, n_steps=4096, stroke=small, name="DVSC")

@@ -1,6 +1,6 @@
-"""The two-actuator example through dvsc check / design / simulate / sweep, and the refusals of the one-actuator
-tools, campaign and tune (issue 17, Done when: the example runs through the commands; export:
-test_dual_files_export.py)."""
+"""The two-actuator example through dvsc check / design / simulate / sweep, and the refusal of the one-actuator
+tool, tune (issue 17, Done when: the example runs through the commands; export: test_dual_files_export.py;
+campaign: test_dual_files_campaign.py)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "dual_stage.toml"
 
 #: ``dvsc check`` budget (issue 16.3 / 17): CPU seconds of the whole process, interpreter start included
 CHECK_CPU_S = 1.0
-REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; dvsc tune and campaign handle one actuator only"
+REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; dvsc tune handles one actuator only"
 
 
 def _ok(r):
@@ -145,11 +145,10 @@ def test_arguments_a_two_actuator_file_cannot_take(small, tmp_path):
         simulate_file(zero)
 
 
-@pytest.mark.parametrize("args", [["campaign", "{f}", "--out", "{o}", "--no-dask"],
-                                  ["tune", "{f}", "--no-browser", "--port", "0"]])
+@pytest.mark.parametrize("args", [["tune", "{f}", "--no-browser", "--port", "0"]])
 def test_one_actuator_tools_refuse_in_one_line(cli, small, tmp_path, args):
-    """``dvsc campaign`` and ``dvsc tune`` handle one actuator only (``dvsc export`` takes both:
-    tests/dual_files/test_dual_files_export.py)."""
+    """``dvsc tune`` handles one actuator only (``dvsc export`` and ``dvsc campaign`` take both:
+    tests/dual_files/test_dual_files_export.py, test_dual_files_campaign.py)."""
     r = cli([a.format(f=small, o=tmp_path / "o") for a in args])
     assert r.exit_code == 2, r.output + repr(r.exception)
     assert REFUSAL in r.output and "Traceback" not in r.output

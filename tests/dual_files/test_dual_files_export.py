@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dvsc.design.multi_implemented import anti_windup
 from dvsc.errors import InputError
 from dvsc.export.c_dual import multi_c_code, multi_controller_export
 from dvsc.pipeline.dual_design import redesign
@@ -146,13 +147,14 @@ def _errors(c_u, c_y, sim, settle):
             for got, ref in ((c_u[settle:, 0], sim.u[:, 0]), (c_u[settle:, 1], sim.u[:, 1]), (c_y[settle:], sim.pes))]
 
 
-def _check_match(tmp_path, code, chk, k, sim, *, stroke, settle, label, strict=True):
+def _check_match(tmp_path, code, chk, k, sim, *, stroke, settle, label, strict=True, vcm_bound=None):
     """Both builds (module docstring; ``strict=False``: the VCM command of the wide build against the bound as
-    well, for the runs with the law saturating or the limits acting); returns the outputs of the build as exported."""
+    well, for the runs with the law saturating or the limits acting; ``vcm_bound``: the anti-windup's rounding
+    added to the bound); returns the outputs of the build as exported."""
     wide = _errors(*_close_loop(tmp_path / "wide", code, chk, stroke=stroke, settle=settle, wide=True)[:2], sim, settle)
     c_u, c_y, lim = _close_loop(tmp_path / "double", code, chk, stroke=stroke, settle=settle)
     plain = _errors(c_u, c_y, sim, settle)
-    bound = 2.0 * np.linalg.cond(k.law.GB) * np.finfo(float).eps
+    bound = 2.0 * np.linalg.cond(k.law.GB) * np.finfo(float).eps + (0.0 if vcm_bound is None else vcm_bound)
     print(f"dual export, {label}: max relative difference (u_vcm, u_pzt, y_m) long-double sums {wide}, "
           f"double sums {plain} (VCM bound {bound:.3g})")
     assert wide[1] <= MATCH_REL and wide[2] <= MATCH_REL and wide[0] <= (MATCH_REL if strict else max(MATCH_REL, bound))
@@ -185,33 +187,66 @@ def test_exported_dual_c_matches_dvsc_simulation(exported, tmp_path):
     assert k["actuators"] == ["vcm", "pzt"] and k["inputs"] == ["y", "r"] and k["settle_steps"] == settle
     assert [len(k["input_blocks"][a]) for a in ("vcm", "pzt")] == [len(b) for b in d.plant.input_blocks]
     assert k["command_limit"] == {"actuator": "pzt", "u_max": chk.plant.stroke / abs(chk.plant.pzt.dc_gain)}
+    aw = anti_windup(d.controller, d.plant.input_blocks)  # the compensator simulate_dual and the C step use
+    assert k["anti_windup"]["actuator"] == "pzt" and np.array_equal(np.array(k["anti_windup"]["A"]), aw.A)
+    assert np.array_equal(np.array(k["anti_windup"]["F"]), aw.F) and np.array_equal(k["anti_windup"]["Bu"], aw.Bu)
+    assert np.array_equal(np.array(k["anti_windup"]["B"]), d.controller.law.B)
     assert doc["choice"] == json.loads((out / "design" / "design.json").read_text())["choice"]
 
 
+def _aw_rounding(k, blocks, free, u_vcm):
+    """First-order rounding bound on the VCM command from the anti-windup (the small-stroke case): each run
+    computes the PZT command, ``n`` terms, to ``gamma_n max|u_pzt|`` (Higham, Accuracy and Stability, eq. 3.5;
+    ``max|u_pzt|`` the unlimited run's: with the compensator the PZT command is that loop's), and the deficit
+    ``d`` with it; the compensator carries an error in ``d`` to its VCM command ``v_aw = -F_aw xi`` with at
+    most the l1 norm of its impulse response (the l-infinity gain). Two runs: twice that, relative to the VCM
+    command's largest value."""
+    aw = anti_windup(k, blocks)
+    eps = np.finfo(float).eps
+    n = 1 + sum(np.atleast_2d(b.A).shape[0] for b in blocks[aw.limited] if np.size(b.A))
+    gamma = n * eps / (1 - n * eps)
+    x, l1, A = aw.Bu.copy(), 0.0, aw.closed
+    for _ in range(20 * STEPS):  # its slowest pole, |z| ~ 0.993, decays by ~1e-600 over these steps
+        l1 += abs(float(aw.F[0] @ x))
+        x = A @ x
+    return 2.0 * gamma * l1 * np.max(np.abs(free.u[:, 1])) / np.max(np.abs(u_vcm))
+
+
 @needs_cc
-@pytest.mark.parametrize("case", ["switching", "at-stroke-limit"])
+@pytest.mark.parametrize("case", ["switching", "at-stroke-limit", "small-stroke"])
 def test_exported_dual_c_matches_with_the_law_and_the_limit_active(exported, case, tmp_path):
-    """Layers 0.4x as wide (the law saturates, sat, on ~10 % of the steps), or a stroke 0.41x the example's (the
-    end stop, the command limit and its back-calculation act; much less and this loop no longer recovers from
-    them): the C step still matches."""
+    """Layers 0.4x as wide (the law saturates, sat, on ~10 % of the steps), a stroke 0.41x the example's (the end
+    stop and the command limit act on a few steps; before the anti-windup much less and this loop no longer
+    recovered), or a stroke half the unlimited loop's PZT 3-sigma (0.18x the example's: the limit acts on ~15 %
+    of the steps and the anti-windup carries the VCM): the C step still matches. In the last case the VCM
+    command also carries the compensator's rounding (:func:`_aw_rounding`: bound 1.8e-11 with the law's, measured
+    4.6e-12 / 7.5e-12 with long-double / double sums); the PZT command and the position stay within 1e-12."""
     _, _, chk, d = exported
     k, stroke = d.controller, chk.plant.stroke
+    vcm_bound = None
     if case == "switching":
         k = dataclasses.replace(k, law=dataclasses.replace(k.law, phi=k.law.phi * 0.4, K=k.law.K * 0.4))
-    else:
+    elif case == "at-stroke-limit":
         stroke = 0.049
     settle = chk.setup.transient_steps
+    if case == "small-stroke":
+        free = simulate_dual(d.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, stroke=None)
+        stroke = 0.5 * free.pzt_three_sigma
     u_max = stroke / abs(chk.plant.pzt.dc_gain)
     sim = simulate_dual(d.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, stroke=stroke, name="DVSC")
+    if case == "small-stroke":
+        vcm_bound = _aw_rounding(k, d.plant.input_blocks, free, sim.u[:, 0])
     code = multi_c_code(k, d.plant.input_blocks, u_max=u_max, settle_steps=settle, prefix="ctl")
     c_u, _, lim = _check_match(tmp_path, code, chk, k, sim, stroke=stroke, settle=settle, label=case,
-                               strict=False)
+                               strict=False, vcm_bound=vcm_bound)
     if case == "switching":
         assert sim.fraction_outside > 0.05  # sat is exercised
     else:
         assert sim.fraction_command_limited * STEPS >= 5 and sim.fraction_at_limit * STEPS >= 5
         assert np.max(np.abs(c_u[settle:, 1])) == u_max  # the C step clipped the PZT command exactly there
         assert np.mean(lim[settle:]) == sim.fraction_command_limited  # ... on the same steps
+    if case == "small-stroke":
+        assert sim.fraction_command_limited > 0.1 and np.max(np.abs(sim.pes_aw)) > np.max(np.abs(sim.pes)) / 10
 
 
 STEP_HARNESS = r"""

@@ -121,6 +121,28 @@ def test_place_notches_meets_the_limit_on_every_plant_of_the_band():
     assert again[0] is out[0] and notes2 == []  # met: not re-sized
 
 
+def test_place_notches_covers_a_mode_between_the_members_frequencies():
+    # the band envelope (robust_notch docstring): a plant whose mode sits between the members' 0.95 / 1 / 1.05
+    # also meets the limit, though its peak is above every member's response at that frequency
+    plants = [_drive(f, g) for f in FREQ for g in GAIN]
+    between = [_drive(f, g) for f in (0.975, 1.025) for g in GAIN]
+    (m,) = mode_bands([x for x in reduce_model(plants[0], 2 * np.pi * 2000.0)[1] if x.frequency_hz > 5000.0], plants)
+    br = BandResponses(plants, [m])
+    f = br.grids[0]
+
+    def k(fhz):
+        s = 1j * 2 * np.pi * np.asarray(fhz)
+        return 1e-2 * (1 + s / (2 * np.pi * 300.0)) / (1 + s / (2 * np.pi * 20000.0))
+
+    def loop_db(ps, extra=1.0):
+        return np.array([_db(k(f) * extra * freqresp(p.A, p.B, p.C, p.D, 2 * np.pi * f, dt=TS)[:, 0, 0]) for p in ps])
+
+    # the premise: the members' responses alone under-state the in-between plants by well over the margin
+    assert np.max(loop_db(between) - np.max(loop_db(plants), axis=0)) > 2.0
+    out, _ = place_notches(k, br, {}, DEFAULT_FLOORS)
+    assert np.max(loop_db(between, out[0].freqresp(2 * np.pi * f))) <= allowed_gain_db(DEFAULT_FLOORS) + 1e-9
+
+
 # --------------------------------------------------------------------------- design model
 def test_reduce_model_removes_exactly_the_light_modes_above_the_cutoff():
     modes = [RIGID, (2e8, 800.0, 0.02), (2e8, 3100.0, 0.02), (1e8, 5200.0, 0.5), (1e8, 7400.0, 0.01)]
@@ -203,6 +225,63 @@ def test_integral_auto_takes_the_better_structure():
     assert (auto.integral is not None) is auto.integral_action
 
 
+def test_forms_take_the_observer_form_of_least_worst_member_pes():
+    # both forms meet the floors at this grid point; the current estimator (eq. 3.23) has ~1 sample less lag
+    kw = dict(members=_family(), track_pitch=PITCH, alphas=(-0.15,), q_scales=(0.03,), rhos=(1e4,), integral=False)
+    auto = robust_design(_drive(), _disturbances(), forms=("prediction", "current"), **kw)
+    each = {f: robust_design(_drive(), _disturbances(), forms=(f,), **kw) for f in ("prediction", "current")}
+    assert all(e.score.feasible and e.form == f for f, e in each.items())
+    assert auto.form == min(each, key=lambda f: each[f].score.worst_pes)
+    assert auto.score.worst_pes == pytest.approx(min(e.score.worst_pes for e in each.values()), rel=1e-12)
+    assert auto.controller.observer.form == auto.form  # the controller that runs is that form
+
+
+def test_keep_modes_takes_the_design_model_of_least_worst_member_pes():
+    kw = dict(members=_family(), track_pitch=PITCH, alphas=(-0.3,), q_scales=(0.1,), rhos=(1e4,), integral=False,
+              forms=("current",))
+    auto = robust_design(_drive(), _disturbances(), keep_modes=(0, 1), **kw)
+    each = {k: robust_design(_drive(), _disturbances(), keep_modes=(k,), **kw) for k in (0, 1)}
+    assert all(e.score.feasible and e.kept_modes == k for k, e in each.items())
+    assert auto.kept_modes == min(each, key=lambda k: each[k].score.worst_pes)
+    assert auto.score.worst_pes == pytest.approx(min(e.score.worst_pes for e in each.values()), rel=1e-12)
+    # keeping the lowest mode: it is in the design model (two more states), neither removed nor notched
+    k0, k1 = each[0], each[1]
+    assert k1.model.n - k1.delays == k0.model.n - k0.delays + 2  # the models carry their extra design delays
+    assert [round(m.frequency_hz) for m in k0.removed] == [3100, 7400]
+    assert [round(m.frequency_hz) for m in k1.removed] == [7400]
+    assert all(abs(b.parameters["center_hz"] / 3100.0 - 1) > 0.2 for b in k1.notches)
+    assert k0.cutoff < 2 * np.pi * 3100.0 < k1.cutoff < 2 * np.pi * 7400.0
+
+
+def _loop_response(A, B, C, D, w):
+    return freqresp(A, B, C, D, w, dt=TS)[:, 0, 0]
+
+
+def test_current_form_controller_is_eq_3_23_and_its_pes_is_reevaluated_independently():
+    r = robust_design(_drive(), _disturbances(), members=_family(), track_pitch=PITCH, alphas=(-0.15,),
+                      q_scales=(0.03,), rhos=(1e4,), integral=False, forms=("current",))
+    assert r.form == "current" and r.controller.observer.form == "current" and r.integral is None
+    # eq. 3.23 assembled by hand on the design model: x_est = xi + M (y - C xi), u_l = -F x_est,
+    # xi(k+1) = A x_est + B u_l (the observer is fed the law's output), u = notches(u_l)
+    m, M, F = r.model, np.ravel(r.target.M)[:, None], np.atleast_2d(r.F)
+    E = np.eye(m.n) - M @ m.C
+    Acl = m.A - m.B @ F
+    w = 2 * np.pi * np.geomspace(20.0, 19000.0, 300)
+    k_law = _loop_response(Acl @ E, Acl @ M, -F @ E, -F @ M, w)
+    blocks = np.prod([b.freqresp(w) for b in r.input_blocks], axis=0)
+    k_run = _loop_response(*r.controller.y_to_u, w)
+    assert np.max(np.abs(k_run - k_law * blocks) / np.abs(k_law * blocks)) < 1e-8
+    assert abs(float(np.ravel(r.controller.y_to_u[3])[0])) > 0  # reads y in the same sample: feedthrough
+    plants = [_drive()] + [mb.plant for mb in _family()]
+    for p, ms in zip(plants, r.score.members):
+        loop = servo_loop((p.A, p.B, p.C, p.D), r.controller, disturbances=_disturbances(), ts=TS)
+        pa = pes_analysis(loop, track_pitch=PITCH, spectrum=False)
+        assert loop.stable and pa.three_sigma == pytest.approx(ms.three_sigma, rel=1e-9)
+        mg = loop_margins(loop)
+        assert mg.gm_db >= DEFAULT_FLOORS.gain_margin_db and mg.pm >= DEFAULT_FLOORS.phase_margin_deg
+        assert mg.peak_sensitivity_db <= DEFAULT_FLOORS.peak_sensitivity_db
+
+
 def test_robust_design_without_a_feasible_candidate_is_a_design_error():
     floors = MarginFloors(gain_margin_db=6.0, phase_margin_deg=80.0, peak_sensitivity_db=6.0)
     with pytest.raises(DesignError, match=r"no candidate of \d+ meets the floors on every plant .*phase margin"):
@@ -211,7 +290,9 @@ def test_robust_design_without_a_feasible_candidate_is_a_design_error():
 
 
 @pytest.mark.parametrize("kw, msg", [({"alphas": (0.5,)}, "alphas must lie"), ({"rhos": ()}, "at least one"),
-                                     ({"integral": "yes"}, "integral must be")])
+                                     ({"integral": "yes"}, "integral must be"), ({"forms": ()}, "forms must be"),
+                                     ({"forms": ("filter",)}, "forms must be"),
+                                     ({"keep_modes": (-1,)}, "keep_modes must be")])
 def test_robust_design_rejects_bad_grids(kw, msg):
     with pytest.raises(InputError, match=msg):
         robust_design(_drive(), _disturbances(), **kw)

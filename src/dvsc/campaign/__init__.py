@@ -21,7 +21,16 @@ module                      what
 :mod:`.summary`             percentiles, worst cases, factors, worst members
 :mod:`.output`              ``summary.json``, ``index.html``, figures
 :mod:`.api`                 :func:`run_campaign`, :class:`CampaignResult`
+:mod:`.dual_plan`           a two-actuator file: members x seeds x controllers
+:mod:`.dual_runs`           its chunks: stroke-limited runs (``simulate_dual``)
 ==========================  ====================================================
+
+A two-actuator design file (``[dual_stage]``, issue 17) runs the same way: its
+``[campaign]`` (:mod:`dvsc.project.schema_campaign_dual`) crosses the members,
+the disturbance seeds and the two controllers of the design ``dvsc design``
+chooses, each run the stroke-limited track following of
+:func:`dvsc.pipeline.dual_sim.simulate_dual`, in the same store, engine and
+resume machinery.
 
 Results are deterministic and independent of the cluster: a run's random
 numbers derive from its coordinates, every run is independent in the kernel,

@@ -32,6 +32,7 @@ from .._result import Result
 from ..errors import InputError
 from .engine import Progress, execute, local_cluster
 from .load import load_campaign
+from .dual_plan import plan_dual_campaign
 from .plan import plan_campaign
 from .store import MARKERS_NAME, STORE_NAME, campaign_key, create_store, open_results, store_key, verified_chunks
 from .summary import summarise
@@ -107,6 +108,19 @@ class CampaignResult(Result):
                          f"{q(d['worst']['value']) if d['worst'] else '-'}")
         if s.get("unstable") is not None:
             lines.append(f"  not stable: {s['unstable']['runs']} runs ({percent(100 * s['unstable']['fraction'])})")
+        head = s.get("headline")
+        by = s.get("factors", {}).get("controller", {}).get(head) if head else None
+        for row in by or ():  # a two-actuator campaign: the controllers side by side
+            u = s["metrics"][head]["unit"]
+            pitch = s.get("track_pitch") if head == "three_sigma_pes" else None
+
+            def q2(v: Any) -> str:
+                if v is None:
+                    return "-"
+                return (quantity(v, u) if u else num(v)) + (f" ({percent(100 * v / pitch)} of track)" if pitch else "")
+
+            lines.append(f"  {row['value']}: {head} 50 % {q2(row['p50'])}, 95 % {q2(row['p95'])}, worst "
+                         f"{q2(row['worst'])}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -141,7 +155,9 @@ def run_campaign(path: str | Path, out: str | Path, *, scheduler: str | None = N
     Parameters
     ----------
     path : str or Path
-        The design file (TOML) with a ``[campaign]``.
+        The design file (TOML) with a ``[campaign]``: one actuator (:mod:`dvsc.project.schema_campaign`) or two
+        (a ``[dual_stage]`` file, :mod:`dvsc.project.schema_campaign_dual`: members x seeds x controllers of the
+        design ``dvsc design`` chooses, reused from ``out/.cache`` when it was computed for this very file).
     out : str or Path
         Output directory; the campaign goes to ``out/campaign/``.
     scheduler : str, optional
@@ -201,8 +217,9 @@ def run_campaign(path: str | Path, out: str | Path, *, scheduler: str | None = N
                              "edited one or another dvsc version); give --restart to discard it, or another --out")
         if restart:
             _discard(cdir)
-        plan = plan_campaign(inp, key=key, store=str(store), markers=str(markers), say=say,
-                             free_bytes=shutil.disk_usage(cdir).free)
+        kw = dict(key=key, store=str(store), markers=str(markers), say=say, free_bytes=shutil.disk_usage(cdir).free)
+        # a two-actuator file: members x seeds x controllers of the design `dvsc design` chose (cached in out/.cache)
+        plan = plan_dual_campaign(inp, out=out, **kw) if inp.kind == "dual" else plan_campaign(inp, **kw)
         c = plan.common
         say(plan.summary())
         if not store.exists():
@@ -266,14 +283,14 @@ def run_campaign(path: str | Path, out: str | Path, *, scheduler: str | None = N
                         design_errors={f"alpha={d.alpha:g}, rho={d.rho:g}, phi={d.phi:g}": d.error
                                        for d in plan.designs if d.error})
         doc.update(name=inp.spec.name, design_file=str(inp.spec.path), key=key, units=plan.units,
-                   seed_rule="SeedSequence(campaign.seed, spawn_key=(seed, sha256(scenario name)[:4])): the same "
-                   "realization for every member and design point",
+                   seed_rule=plan.seed_rule,
                    member_changes={n: ch for n, ch in zip(plan.coords["member"], plan.member_changes)},
                    warnings=list(plan.warnings),
                    run={"chunks": c.n_chunks, "computed": len(todo), "kept": len(kept), "rejected": len(rejected),
                         "seconds": seconds, "steps": plan.steps, "engine": engine if engine == "local" else (
                             f"Dask ({n_workers} workers)" if n_workers else "Dask"),
-                        "store": str(store), "chunk_bytes": plan.chunk_bytes, "store_bytes": plan.store_bytes})
+                        "store": str(store), "chunk_bytes": plan.chunk_bytes, "store_bytes": plan.store_bytes},
+                   **plan.about)
         from .output import write_outputs  # drawing imports matplotlib
 
         write_outputs(cdir, doc)

@@ -248,8 +248,7 @@ def execute(common: Common, todo: list[int], *, client: Any = None,
                 r = fut.result()
             except Exception as exc:  # the task's own error: report the chunk, stop the campaign
                 region = common.region(int(str(fut.key).rsplit("-", 1)[1]))
-                where = ", ".join(f"{d} {s.start}:{s.stop}" for d, s in zip(("member", "seed", "alpha", "rho", "phi",
-                                                                            "scenario"), region))
+                where = ", ".join(f"{d} {s.start}:{s.stop}" for d, s in zip(common.dims, region))
                 raise ChunkFailed(f"chunk ({where}) failed: {type(exc).__name__}: "
                                   f"{(str(exc).strip().splitlines() or [''])[0]}") from exc
             checkpoint("campaign.collected")

@@ -12,18 +12,20 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from .._result import Result
 from ..errors import DesignFileError
+from ..project.api_dual import check_dual_doc
 from ..project.feasibility import feasibility
 from ..project.schema import DesignFile, parse_design, read_design_bytes
 from ..project.schema_campaign import CampaignFile, CampaignSpec, CampaignTable, check_campaign
+from ..project.schema_dual import is_dual
 from ..project.schema_messages import render_errors
 
-__all__ = ["CampaignInput", "load_campaign"]
+__all__ = ["CampaignInput", "load_campaign", "DualCampaignInput", "load_dual_campaign"]
 
 
 @dataclass(frozen=True, repr=False)
@@ -58,6 +60,9 @@ class CampaignInput(Result):
     servo: Any = dataclasses.field(metadata={"json": False})
     file_sha256: str
 
+    #: The kind of campaign (:class:`DualCampaignInput`: ``"dual"``).
+    kind: ClassVar[str] = "single"
+
     def to_dict(self) -> dict:
         return {"path": self.spec.path, "name": self.spec.name, "campaign": self.campaign.to_dict(),
                 "file_sha256": self.file_sha256}
@@ -84,6 +89,87 @@ def _section(doc: dict, path: str) -> tuple[CampaignTable | None, list[str]]:
                                                             prefix=("campaign",))]
 
 
+@dataclass(frozen=True, repr=False)
+class DualCampaignInput(Result):
+    """A two-actuator design file with a valid ``[campaign]``, checked like ``dvsc check`` does.
+
+    Attributes
+    ----------
+    check : DualCheckResult
+        The file (schema, plant, disturbances, members).
+    campaign : DualCampaignSpec
+    cache_key : str
+        The design-cache key of the file (:func:`dvsc.project.cache.file_hash`).
+    file_sha256 : str
+        Hash of the file's bytes (part of the campaign's identity).
+
+    Examples
+    --------
+    >>> DualCampaignInput.kind
+    'dual'
+    """
+
+    check: Any = field(metadata={"json": False})
+    campaign: Any
+    cache_key: str
+    file_sha256: str
+
+    kind: ClassVar[str] = "dual"
+
+    @property
+    def spec(self) -> Any:
+        """The file's :class:`~dvsc.project.schema_dual.DualDesignSpec`."""
+        return self.check.spec
+
+    def to_dict(self) -> dict:
+        return {"path": self.spec.path, "name": self.spec.name, "campaign": self.campaign.to_dict(),
+                "file_sha256": self.file_sha256}
+
+
+def load_dual_campaign(path: str, doc: dict, raw: bytes) -> DualCampaignInput:
+    """Validate and check a two-actuator file with a ``[campaign]`` (no design work), every problem at once.
+
+    Parameters
+    ----------
+    path : str
+        The file name used in the messages.
+    doc : dict
+        The parsed TOML (with ``[dual_stage]``).
+    raw : bytes
+        The file's bytes.
+
+    Returns
+    -------
+    DualCampaignInput
+
+    Raises
+    ------
+    DesignFileError
+        Every problem of the file and of its ``[campaign]`` (key paths), or no ``[campaign]``.
+
+    Examples
+    --------
+    >>> from dvsc.project.schema import read_design_bytes
+    >>> load_dual_campaign(*read_design_bytes("examples/dual_stage.toml"))
+    Traceback (most recent call last):
+    ...
+    dvsc.errors.DesignFileError: examples/dual_stage.toml: 1 problem(s)
+      - examples/dual_stage.toml: campaign: missing; expected a table [campaign] (members, seeds, controllers, horizon and metrics of the campaign of a two-actuator file)
+    """
+    problems: list[str] = []
+    chk = key = None
+    try:
+        chk, key = check_dual_doc(path, doc, raw)
+    except DesignFileError as exc:
+        problems += list(exc.problems)
+    if "campaign" not in doc:
+        problems.append(f"{path}: campaign: missing; expected a table [campaign] (members, seeds, controllers, "
+                        "horizon and metrics of the campaign of a two-actuator file)")
+    if problems:
+        raise DesignFileError(path, problems)
+    return DualCampaignInput(chk, chk.spec.campaign, key, hashlib.sha256(raw).hexdigest())
+
+
 def load_campaign(path: str | Path) -> CampaignInput:
     """Read, validate and check a design file with a ``[campaign]`` (no design work).
 
@@ -94,7 +180,8 @@ def load_campaign(path: str | Path) -> CampaignInput:
 
     Returns
     -------
-    CampaignInput
+    CampaignInput or DualCampaignInput
+        A two-actuator file (``[dual_stage]``) gives a :class:`DualCampaignInput`.
 
     Raises
     ------
@@ -119,6 +206,8 @@ def load_campaign(path: str | Path) -> CampaignInput:
       - ...: campaign.metrics = ['settlng_time']: expected the per-run figures to keep, a list of: three_sigma_pes, settling_time, peak_u, fraction_outside, stable, rms_error, peak_error, rms_u ('settlng_time' is not one (did you mean 'settling_time'?))
     """
     p, doc, raw = read_design_bytes(path)
+    if is_dual(doc):  # a two-actuator file: its own [campaign] (members x seeds x controllers)
+        return load_dual_campaign(p, doc, raw)
     hooked = "campaign" in getattr(DesignFile, "__pydantic_fields__", {})
     problems: list[str] = []
     spec = camp = None

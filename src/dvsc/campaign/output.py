@@ -71,6 +71,28 @@ def _build_figures(doc: dict, files: dict[str, str]):
     return build
 
 
+def _dual(doc: dict) -> list:
+    """A two-actuator campaign: the design its runs use, and the controllers side by side (median / worst)."""
+    d = doc["design"]
+    c = d["choice"]
+    v, b = c["dvsc"], c["baseline"]
+    out = [H.paragraph(f"Two actuators: every run is {doc['transient_steps']} unscored and {doc['scored_steps']} scored "
+                       "steps of the stroke-limited track following of dvsc simulate (PZT stroke "
+                       f"{quantity(doc['stroke'], doc['units'].get('three_sigma_pes') or '')}), for the design of dvsc design ({d['source']}): the dual-stage DVSC at "
+                       f"target crossover {quantity(v['crossover_hz'], 'Hz')}, PZT noise {num(v['pzt_noise'])}, PZT "
+                       f"weight {num(v['pzt_weight'])}, rho {num(v['rho'])}; the baseline at VCM / PZT crossovers "
+                       f"{quantity(b['vcm_crossover_hz'], 'Hz')} / {quantity(b['pzt_crossover_hz'], 'Hz')}.")]
+    by = doc["factors"].get("controller")
+    if by:
+        ms = list(by)
+        rows = [[by[ms[0]][i]["value"]] + [f"{_value(by[m][i]['p50'], doc['metrics'][m]['unit'])} / "
+                                           f"{_value(by[m][i]['worst'], doc['metrics'][m]['unit'])}" for m in ms]
+                for i in range(len(by[ms[0]]))]
+        out += [H.heading("Controllers (median / worst over the members and seeds)", 3),
+                H.table(["controller"] + ms, rows)]
+    return out
+
+
 def _page(doc: dict, files: dict[str, str]) -> str:
     run = doc["run"]
     parts = [H.heading("Campaign"),
@@ -81,6 +103,8 @@ def _page(doc: dict, files: dict[str, str]) -> str:
                          + f"; {quantity(run['seconds'], 's')} on {run['engine']}."),
              H.paragraph(f"Store: {run['store']} (xarray: dvsc.campaign.open_results). Seeds: {doc['seed_rule']}.",
                          cls="small")]
+    if doc.get("kind") == "dual-stage":
+        parts += _dual(doc)
     if doc["design_errors"]:
         parts.append(H.warnings([f"{k}: {v} (its runs are NaN, not stable)" for k, v in doc["design_errors"].items()]))
     parts += [H.warnings(doc.get("warnings", ())), H.heading("Metrics", 3),

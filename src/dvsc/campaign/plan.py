@@ -31,7 +31,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
@@ -42,8 +42,8 @@ from .load import CampaignInput
 from .designs import DesignPoint, design_points, first_line, linear_stability, refuse
 from .scenarios import RunScenario, fixed_blocks, needs_realize, run_scenarios
 
-__all__ = ["DIMS", "DesignPoint", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid",
-           "megabytes", "scenario_of_chunk"]
+__all__ = ["DIMS", "DesignPoint", "ChunkGrid", "Common", "CampaignPlan", "plan_campaign", "chunk_memory", "chunk_grid",
+           "megabytes", "scenario_of_chunk", "SEED_RULE"]
 
 #: The axes of the store, in order.
 DIMS = ("member", "seed", "alpha", "rho", "phi", "scenario")
@@ -51,10 +51,55 @@ DIMS = ("member", "seed", "alpha", "rho", "phi", "scenario")
 _LANES = 64
 #: Fixed allowance for one chunk's small arrays (seeds, keys, summaries), bytes.
 _BASE_BYTES = 1 << 20
+#: How the runs' seeds derive from their coordinates (written in the store and the summary).
+SEED_RULE = ("SeedSequence(campaign.seed, spawn_key=(seed, sha256(scenario name)[:4])): the same realization for "
+             "every member and design point")
+
+
+class ChunkGrid:
+    """The chunk grid of a campaign's task data: ``members[i:i+cm] x seeds[j:j+cs]`` at one index of the other axes.
+
+    Mixed into the task data of every kind of campaign (:class:`Common`, and
+    :class:`dvsc.campaign.dual_runs.DualCommon`), which have ``shape``, ``chunks``
+    (``(cm, cs)``) and ``dims`` (the store's axes, member and seed first).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> g = SimpleNamespace(shape=(3, 4, 2), chunks=(2, 4))
+    >>> ChunkGrid.grid.fget(g), ChunkGrid.region(SimpleNamespace(shape=(3, 4, 2), chunks=(2, 4), grid=(2, 1, 2)), 3)
+    ((2, 1, 2), (slice(2, 3, None), slice(0, 4, None), slice(1, 2, None)))
+    """
+
+    @property
+    def grid(self) -> tuple[int, ...]:
+        """Number of chunks along each axis."""
+        M, S = self.shape[:2]
+        cm, cs = self.chunks
+        return (math.ceil(M / cm), math.ceil(S / cs)) + tuple(self.shape[2:])
+
+    @property
+    def n_chunks(self) -> int:
+        """Number of chunks (tasks)."""
+        return math.prod(self.grid)
+
+    def region(self, cid: int) -> tuple[slice, ...]:
+        """The store region of chunk ``cid`` (C order over :attr:`grid`), one slice per axis."""
+        idx = np.unravel_index(int(cid), self.grid)
+        cm, cs = self.chunks
+        M, S = self.shape[:2]
+        m0, s0 = int(idx[0]) * cm, int(idx[1]) * cs
+        return (slice(m0, min(M, m0 + cm)), slice(s0, min(S, s0 + cs))) + tuple(slice(int(i), int(i) + 1)
+                                                                               for i in idx[2:])
+
+    def runs_in(self, cid: int) -> int:
+        """Runs of chunk ``cid``."""
+        r = self.region(cid)
+        return (r[0].stop - r[0].start) * (r[1].stop - r[1].start)
 
 
 @dataclass(frozen=True)
-class Common:
+class Common(ChunkGrid):
     """Everything a chunk's task needs, sent once to each worker (scattered).
 
     Parameters
@@ -114,35 +159,14 @@ class Common:
     sensor_block: Any = None
     scenario_plants: Any = None
 
+    #: The store's axes.
+    dims: ClassVar[tuple] = DIMS
+    #: The chunk runner (:func:`dvsc.campaign.runs.run_chunk` dispatches on it).
+    kind: ClassVar[str] = "single"
+
     def plants_of(self, k: int) -> tuple:
         """The simulated plants of scenario ``k`` (one per member)."""
         return (self.scenario_plants or {}).get(k, self.plants)
-
-    @property
-    def grid(self) -> tuple[int, ...]:
-        """Number of chunks along each axis."""
-        M, S = self.shape[:2]
-        cm, cs = self.chunks
-        return (math.ceil(M / cm), math.ceil(S / cs)) + tuple(self.shape[2:])
-
-    @property
-    def n_chunks(self) -> int:
-        """Number of chunks (tasks)."""
-        return math.prod(self.grid)
-
-    def region(self, cid: int) -> tuple[slice, ...]:
-        """The store region of chunk ``cid`` (C order over :attr:`grid`), one slice per axis."""
-        idx = np.unravel_index(int(cid), self.grid)
-        cm, cs = self.chunks
-        M, S = self.shape[:2]
-        m0, s0 = int(idx[0]) * cm, int(idx[1]) * cs
-        return (slice(m0, min(M, m0 + cm)), slice(s0, min(S, s0 + cs))) + tuple(slice(int(i), int(i) + 1)
-                                                                               for i in idx[2:])
-
-    def runs_in(self, cid: int) -> int:
-        """Runs of chunk ``cid``."""
-        r = self.region(cid)
-        return (r[0].stop - r[0].start) * (r[1].stop - r[1].start)
 
 
 @dataclass(frozen=True, repr=False)
@@ -168,6 +192,15 @@ class CampaignPlan(Result):
         Simulated steps of the whole campaign.
     warnings : tuple of str
         What the reader of the results should know (e.g. members of different sparsity).
+    variables : dict or None
+        The store's variables beside the metrics (name -> (dims, values)); None: the design grid's
+        (:func:`dvsc.campaign.store.create_store`).
+    attrs : dict
+        More attributes of the store.
+    seed_rule : str
+        How the runs' seeds derive from their coordinates.
+    about : dict
+        More entries of ``summary.json``.
 
     Examples
     --------
@@ -185,6 +218,10 @@ class CampaignPlan(Result):
     store_bytes: int
     steps: int
     warnings: tuple = ()
+    variables: Any = field(default=None, metadata={"json": False})
+    attrs: dict = field(default_factory=dict)
+    seed_rule: str = SEED_RULE
+    about: dict = field(default_factory=dict)
 
     @property
     def runs(self) -> int:
@@ -194,7 +231,7 @@ class CampaignPlan(Result):
     def summary(self) -> str:
         """One line: runs, steps, chunks, the memory bound."""
         c = self.common
-        return (f"{num(self.runs)} runs ({' x '.join(f'{n} {d}' for n, d in zip(c.shape, DIMS))}), "
+        return (f"{num(self.runs)} runs ({' x '.join(f'{n} {d}' for n, d in zip(c.shape, c.dims))}), "
                 f"{num(float(self.steps))} steps, {c.n_chunks} chunks of up to {c.chunks[0] * c.chunks[1]} runs "
                 f"(~{megabytes(self.chunk_bytes)} per task)")
 

@@ -184,12 +184,21 @@ def simulate_chunk(common: Common, cid: int) -> dict[str, np.ndarray]:
     return out
 
 
+def _simulator(common: Any) -> Any:
+    """The chunk simulation of ``common``'s kind of campaign (one actuator, or two: :mod:`.dual_runs`)."""
+    if common.kind == "dual":
+        from .dual_runs import simulate_dual_chunk  # only a two-actuator campaign loads the dual-stage simulation
+
+        return simulate_dual_chunk
+    return simulate_chunk
+
+
 def run_chunk(common: Common, cid: int) -> dict[str, Any]:
     """The Dask task: simulate chunk ``cid``, write its region of the store, then its completion marker.
 
     Parameters
     ----------
-    common : Common
+    common : Common or DualCommon
         The campaign's task data (scattered to every worker).
     cid : int
 
@@ -206,9 +215,9 @@ def run_chunk(common: Common, cid: int) -> dict[str, Any]:
     from .store import digest, write_marker, write_region  # xarray / zarr: loaded with the first task
 
     t0 = time.perf_counter()
-    arrays = simulate_chunk(common, cid)
+    arrays = _simulator(common)(common, cid)
     reg = common.region(cid)
-    write_region(common.store, reg, arrays)
+    write_region(common.store, reg, arrays, common.dims)
     checkpoint("campaign.region")
     h = digest(arrays)
     write_marker(common.markers, cid, common.key, h, common.runs_in(cid))

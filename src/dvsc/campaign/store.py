@@ -5,6 +5,8 @@ Layout under ``OUT/campaign/``::
     store.zarr/      one variable per metric, dims (member, seed, alpha, rho, phi, scenario),
                      one Zarr chunk per campaign chunk; the design of every grid point
                      (G, K, design_rho, design_ok, linear_stable); attrs: the campaign key
+                     (a two-actuator campaign: dims (member, seed, controller), and the
+                     linear stability of each controller on each member)
     chunks/<cid>.json  completion marker of chunk cid: the campaign key and the SHA-256 of
                      the region's values, written (atomically) after the region
 
@@ -119,28 +121,29 @@ def create_store(plan: CampaignPlan, path: str | Path) -> Path:
     tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     c = plan.common
-    ch = (c.chunks[0], c.chunks[1], 1, 1, 1, 1)
-    coords = {d: (np.array(v, dtype=object) if d in ("member", "scenario") else np.array(v)) for d, v in
+    dims = c.dims
+    ch = (c.chunks[0], c.chunks[1]) + (1,) * (len(dims) - 2)
+    coords = {d: (np.array(v, dtype=object) if d in ("member", "scenario", "controller") else np.array(v)) for d, v in
               plan.coords.items()}
     data: dict[str, Any] = {}
     enc: dict[str, dict] = {}
     for m in c.metrics:
         arr = da.zeros(c.shape, dtype=bool, chunks=ch) if m == "stable" else da.full(c.shape, np.nan, chunks=ch)
-        data[m] = (DIMS, arr, {"units": plan.units.get(m, ""), "long_name": m})
+        data[m] = (dims, arr, {"units": plan.units.get(m, ""), "long_name": m})
         enc[m] = {"chunks": ch}
     if c.keep_series:
         N = c.scenarios[0].n_steps
-        data["pes"] = (DIMS + ("step",), da.full(c.shape + (N,), np.nan, chunks=ch + (N,)),
+        data["pes"] = (dims + ("step",), da.full(c.shape + (N,), np.nan, chunks=ch + (N,)),
                        {"units": plan.units["three_sigma_pes"], "long_name": "PES trajectory"})
         enc["pes"] = {"chunks": ch + (N,)}
-    data.update(_design_vars(plan))
+    data.update(_design_vars(plan) if plan.variables is None else plan.variables)
     inp = plan.input
     attrs = {_KEY_ATTR: c.key, "design_file": str(inp.spec.path), "design_name": inp.spec.name,
              "base_seed": c.base_seed, "chunk_members": c.chunks[0], "chunk_seeds": c.chunks[1],
              "seed_rule": "SeedSequence(campaign.seed, spawn_key=(seed, sha256(scenario)[:4] little-endian))",
              "member_changes": json.dumps([dict(x) for x in plan.member_changes], sort_keys=True),
              "design_errors": json.dumps({f"alpha={d.alpha:g}, rho={d.rho:g}, phi={d.phi:g}": d.error
-                                          for d in plan.designs if d.error}, sort_keys=True)}
+                                          for d in plan.designs if d.error}, sort_keys=True), **plan.attrs}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     ds.to_zarr(tmp, mode="w-", compute=False, encoding=enc, consolidated=False)
     # the small design variables are written by to_zarr even with compute=False (numpy-backed)
@@ -179,23 +182,25 @@ def store_key(path: str | Path) -> str | None:
         return None
 
 
-def _region_dict(region: tuple, keep_series: bool) -> dict[str, slice]:
-    out = dict(zip(DIMS, region))
+def _region_dict(region: tuple, keep_series: bool, dims: tuple = DIMS) -> dict[str, slice]:
+    out = dict(zip(dims, region))
     if keep_series:
         out["step"] = slice(None)
     return out
 
 
-def write_region(store: str, region: tuple, arrays: dict[str, np.ndarray]) -> None:
+def write_region(store: str, region: tuple, arrays: dict[str, np.ndarray], dims: tuple = DIMS) -> None:
     """Write one chunk's ``arrays`` to ``region`` of the store (xarray region write).
 
     Parameters
     ----------
     store : str
     region : tuple of slice
-        One per axis of :data:`dvsc.campaign.plan.DIMS`.
+        One per axis of ``dims``.
     arrays : dict
         Variable -> values of the region's shape.
+    dims : tuple of str
+        The store's axes (default :data:`dvsc.campaign.plan.DIMS`).
 
     Raises
     ------
@@ -204,8 +209,8 @@ def write_region(store: str, region: tuple, arrays: dict[str, np.ndarray]) -> No
     """
     import xarray as xr
 
-    data = {k: (DIMS + (("step",) if v.ndim == len(DIMS) + 1 else ()), v) for k, v in arrays.items()}
-    xr.Dataset(data).to_zarr(store, region=_region_dict(region, "pes" in arrays), mode="r+", consolidated=False)
+    data = {k: (dims + (("step",) if v.ndim == len(dims) + 1 else ()), v) for k, v in arrays.items()}
+    xr.Dataset(data).to_zarr(store, region=_region_dict(region, "pes" in arrays, dims), mode="r+", consolidated=False)
 
 
 def digest(arrays: dict[str, np.ndarray]) -> str:

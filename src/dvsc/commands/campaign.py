@@ -64,7 +64,8 @@ def campaign(
     no_dask: bool = typer.Option(False, "--no-dask", help="Run the chunks in this process, one after another."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print only errors."),
 ) -> None:
-    """Run a Monte Carlo campaign: members x seeds x design grid x scenarios (OUT/campaign/)."""
+    """Run a Monte Carlo campaign: members x seeds x design grid x scenarios (OUT/campaign/); a two-actuator file:
+    members x seeds x its two controllers (dual-stage DVSC and baseline)."""
     from ..campaign.api import run_campaign  # the command's body: dvsc --help imports none of the library
     from ..errors import DesignFileError, InputError
 

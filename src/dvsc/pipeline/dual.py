@@ -143,10 +143,10 @@ def pzt_integrator(ts: float, corner_hz: float = DEFAULT_INTEGRATOR_HZ, *, name:
     """A leaky trapezoidal integrator ``(z + 1) / (2 (z - a))``, ``a = exp(-2 pi corner_hz ts)`` (module docstring).
 
     Its zero at ``z = -1`` takes the place of the Nyquist zero of :func:`mode_notches` (the PZT's main
-    mode aliases near Nyquist); its realisation has feedthrough ``1/2``, so a back-calculated
-    command limit can act through it (:mod:`dvsc.pipeline.dual_sim`). The pole stays inside the unit
-    circle: the trapezoid's feedthrough and a pole at ``z = 1`` beside the VCM's rigid body would make
-    a mode at ``z = 1`` that one measured output cannot observe.
+    mode aliases near Nyquist); its realisation (feedthrough ``1/2``) is what the anti-windup uses to
+    place the PZT's applied voltage in the design model (:func:`dvsc.design.multi_implemented.anti_windup`).
+    The pole stays inside the unit circle: the trapezoid's feedthrough and a pole at ``z = 1`` beside
+    the VCM's rigid body would make a mode at ``z = 1`` that one measured output cannot observe.
 
     Parameters
     ----------

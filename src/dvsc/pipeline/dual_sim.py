@@ -5,17 +5,23 @@ One step ``k`` (track following, ``r = 0``)::
     y_p     = C_p x                                  PZT displacement of the linear model
     y_p,eff = clip(y_p, -stroke, stroke)             the end stop: the head never moves the PZT further
     y       = C_v x + y_p,eff,   y_m = y + d_out + n
-    v       = controller(y_m)                        DVSC: the full law (sat / sgn / unit vector); baseline: LTI
+    v_c     = controller(y_m - C xi)                 DVSC: the full law (sat / sgn / unit vector); baseline: LTI
+    v       = v_c + v_aw,   v_aw = -F_aw xi          the VCM takes over (F_aw's PZT row is zero)
     u_a     = actuator inputs (v through the controller's input blocks, if the plant has them)
     u_a,pzt = clip(u_a,pzt, -u_max, u_max)           command limit u_max = stroke / |PZT static gain|
-    x(k+1)  = A x + B v' + B_v d_in;   the controller is updated with v' (what it applied)
+    x(k+1)  = A x + B v + B_v d_in + B_p (u_a,pzt,clipped - u_a,pzt)
+    xi(k+1) = A_m xi + B_m v_aw + B_u (u_a,pzt,clipped - u_a,pzt);   the controller is updated with v_c
 
-where ``v'`` is ``v`` with its PZT entry moved so that the input blocks give the
-clipped ``u_a,pzt`` (the limiter acts on the PZT voltage and the controller's own
-blocks and observer follow it, back-calculation; a block chain without
-feedthrough cannot be moved: then the clip enters the PZT alone and the
-controller is not told), and ``B_v`` the bare VCM column (force noise acts on
-the VCM, :attr:`~dvsc.models.dual_stage.DualStagePlant.bare_B`)
+the DVSC's anti-windup (:func:`dvsc.design.multi_implemented.anti_windup`: the model of what the limit
+took away, ``xi``, fed back through the VCM; the observer, sliding variables and law see the loop they
+would have had without the limit), with ``B_v``, ``B_p`` the bare VCM and PZT columns (the limit acts on
+the PZT voltage behind the blocks; force noise acts on the VCM,
+:attr:`~dvsc.models.dual_stage.DualStagePlant.bare_B`). ``anti_windup=False`` (the former loop, kept to
+compare) and the baseline have no ``xi``: the PZT entry of ``v`` is moved so that the blocks give the
+clipped voltage and the controller is updated with it (back-calculation; a chain without feedthrough: the
+clip enters the PZT alone and the controller is not told). Behind the DVSC's blocks this runs their
+inverse while the limit acts (the PZT integrator's zero at ``z = -1``), and with the PZT held the VCM row
+of the law alone does not stabilize the example: such a DVSC loop diverges once the limit acts.
 
 The first ``transient_steps`` (not scored) run with the linear law and without the limits: the
 loop settles into track following from rest (starting at rest, the first measurements put ``S``
@@ -31,7 +37,9 @@ model asked for), ``max_displacement`` (largest ``|y_p,eff|``, never above the
 stroke). Disturbances are one realization of the models
 (:func:`dvsc.pipeline.servo_sim.realize`). Without a stroke (``stroke=None``)
 the loop is linear for a linear controller and its simulated 3-sigma PES
-matches :func:`dvsc.analysis.mimo.mimo_analysis` (tests/dual).
+matches :func:`dvsc.analysis.mimo.mimo_analysis` (tests/dual). ``pes_aw`` records
+``C xi``, the part of the PES the command limit caused (the rest is the unlimited loop's, as long as the
+end stop does not act beyond the command limit and the model is exact; tests/dual/test_dual_windup.py).
 """
 
 from __future__ import annotations
@@ -45,6 +53,7 @@ import numpy as np
 from .._format import num, percent
 from .._result import Result
 from .._validate import as_positive, positive_int
+from ..design.multi_implemented import AntiWindup, anti_windup as _anti_windup
 from ..errors import InputError, SimulationError
 from .servo_parts import ServoSetup
 from .servo_sim import realize
@@ -81,6 +90,8 @@ class DualSimulation(Result):
         DVSC: scored steps with ``S`` outside the boundary layer.
     pes, pzt, pzt_demand, u : ndarray
         Scored series (not in ``to_dict``).
+    pes_aw : ndarray or None
+        The anti-windup model's output ``C xi`` on the scored steps (None without the compensator).
 
     Examples
     --------
@@ -105,6 +116,7 @@ class DualSimulation(Result):
     pzt: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
     pzt_demand: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
     u: np.ndarray = field(default=None, repr=False, metadata={"json": False})  # type: ignore[assignment]
+    pes_aw: np.ndarray | None = field(default=None, repr=False, metadata={"json": False})
 
     def summary(self) -> str:
         """One line: 3-sigma PES, PZT use, time at the limit and the worst excursion."""
@@ -173,8 +185,8 @@ def _linear_step(ctrl: Any) -> tuple[Any, Any]:
 
 def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: int = 1 << 14,
                   transient_steps: int = TRANSIENT_STEPS, stroke: float | None | str = "plant",
-                  command_limit: bool = True, linear: bool = False, seed: int | None = None,
-                  name: str = "controller") -> DualSimulation:
+                  command_limit: bool = True, end_stop: bool = True, linear: bool = False, seed: int | None = None,
+                  anti_windup: bool | AntiWindup = True, name: str = "controller") -> DualSimulation:
     """Simulate the dual-stage loop with the stroke limit (module docstring).
 
     Parameters
@@ -192,10 +204,17 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
         The limit (output units); ``None``: no limit; default the plant's.
     command_limit : bool
         Also clip the PZT command at ``stroke / |static gain|``.
+    end_stop : bool
+        Clip the PZT displacement at the stroke (False: the command limit alone, an end stop out of
+        reach; ``max_displacement`` may then exceed the stroke).
     linear : bool
         DVSC: use the linear law inside the layer everywhere (``u = -F x_hat``).
     seed : int, optional
         Overrides ``setup.seed``.
+    anti_windup : bool or AntiWindup
+        DVSC with a finite command limit: the compensator of the module docstring (True: the default one,
+        :func:`~dvsc.design.multi_implemented.anti_windup` of the controller and ``plant.input_blocks``; or
+        a given one); False: the back-calculation instead (the former loop). Ignored for a baseline.
     name : str
 
     Returns
@@ -220,6 +239,7 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     >>> r.max_displacement <= p.stroke, r.steps
     (True, 512)
     """
+    # the DVSC's anti-windup model (module docstring): xi, fed back through the other actuators
     if not hasattr(plant, "block") or not hasattr(plant, "pzt"):
         raise InputError(f"plant must be a DualStagePlant; got {type(plant).__name__}")
     n = positive_int(n_steps, "n_steps")
@@ -245,24 +265,39 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     u_max = math.inf if (st is None or not command_limit or not math.isfinite(plant.pzt.dc_gain)) \
         else st / abs(plant.pzt.dc_gain)
     phi = getattr(getattr(controller, "law", None), "phi", None)
+    aw = None
+    if type(controller).__name__ == "MultiImplementedController" and math.isfinite(u_max) and anti_windup is not False:
+        aw = anti_windup if isinstance(anti_windup, AntiWindup) else \
+            _anti_windup(controller, getattr(plant, "input_blocks", None), limited=1)
+        if aw.limited != 1 or aw.A.shape != controller.law.A.shape:
+            raise InputError("anti_windup must be the compensator of this controller's PZT (actuator 1)")
     x = np.zeros(A.shape[0])
     xk = np.zeros(controller.A.shape[0])
+    xi = None if aw is None else np.zeros(aw.A.shape[0])
     pes, pzt, dem, uu = np.empty(total), np.empty(total), np.empty(total), np.empty((total, 2))
+    yaw = np.zeros(total)
     stop, clipped, outside = np.zeros(total, bool), np.zeros(total, bool), np.zeros(total, bool)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging run is reported below, not warned about
         for k in range(total):
             settling = k < tr  # the loop settles into track following first: linear law, no limits
             yp = float(Cp @ x)
-            ye = yp if (st is None or settling) else min(max(yp, -st), st)
+            ye = yp if (st is None or settling or not end_stop) else min(max(yp, -st), st)
             y = float(Cv @ x) + ye
             ym = y + d_out[k]
-            v, S = (lin_out if settling else out)(xk, ym)
-            v = np.array(v, float)
+            if aw is not None:
+                yaw[k] = float(aw.C @ xi)
+            yc = ym - yaw[k]
+            vc, S = (lin_out if settling else out)(xk, yc)
+            v = np.array(vc, float)
+            if aw is not None:
+                vc = v.copy()
+                vaw = -(aw.F @ xi)
+                v = v + vaw
             ua = plant.actuator_inputs(x, v) if bmap is not None else v.copy()
             extra = 0.0
             if abs(ua[1]) > u_max and not settling:
                 lim = math.copysign(u_max, ua[1])
-                if d_pzt != 0.0:
+                if d_pzt != 0.0 and aw is None:
                     v[1] += (lim - ua[1]) / d_pzt
                 else:
                     extra = lim - ua[1]
@@ -271,9 +306,11 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
             if S is not None and phi is not None:
                 outside[k] = bool(np.any(np.abs(S) > phi))
             x = A @ x + B @ v + Bb[:, 0] * d_in[k] + Bb[:, 1] * extra
-            xk = (lin_upd if settling else upd)(xk, ym, v)
+            xk = (lin_upd if settling else upd)(xk, yc, v if aw is None else vc)
+            if aw is not None:
+                xi = aw.A @ xi + aw.B @ vaw + aw.Bu * extra
             pes[k], pzt[k], dem[k], uu[k] = ym, ye, yp, ua
-            stop[k] = st is not None and not settling and abs(yp) > st
+            stop[k] = st is not None and not settling and end_stop and abs(yp) > st
             if not math.isfinite(ym):
                 law = "the linear law" if linear else "the full law"
                 raise SimulationError(f"{name}: the stroke-limited run diverged at step {k - tr} of the scored run "
@@ -287,4 +324,4 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
         name, n, three, None if pitch is None else 100.0 * three / pitch, 3.0 * float(np.std(pzt[sl])), st,
         float(np.mean(lim)), float(np.mean(clipped[sl])), None if st is None else float(np.max(np.abs(dem[sl])) / st),
         float(np.max(np.abs(pzt[sl]))), None if phi is None else float(np.mean(outside[sl])),
-        pes[sl], pzt[sl], dem[sl], uu[sl])
+        pes[sl], pzt[sl], dem[sl], uu[sl], None if aw is None else yaw[sl])

@@ -12,7 +12,11 @@ choices only:
 1. **design model**: the plant without its lightly damped modes above
    ``CUTOFF_RATIO`` x the crossover of the disturbance statistics' Kalman
    target (:func:`~dvsc.pipeline.robust_model.reduce_model`); each removed
-   mode's frequency band over the family (:func:`~dvsc.pipeline.robust_model.mode_bands`);
+   mode's frequency band over the family (:func:`~dvsc.pipeline.robust_model.mode_bands`). The lowest
+   ``k`` of those modes may stay in the model (``keep_modes``, :data:`KEEP_MODES`: ``k = 0`` and ``1`` in the
+   grid), the observer-based law then stabilizing them by phase: on the example drive the 3.1 kHz mode, at
+   ~4x crossover, keeps its phase margin over the family's +-5 % and its notch (~25 dB, ~20 deg of phase at
+   crossover) is saved; whichever the worst member's PES prefers, verified on every plant;
 2. **automatic notches** in series with the controller output (the observer
    is fed the law's output, so the controller is exactly notches x law):
    wherever the loop gain at a removed mode's band exceeds the floors' limit
@@ -27,7 +31,7 @@ choices only:
    ``q_scales``), alpha, rho (relative, :mod:`dvsc.pipeline.rules_scale`)
    and the delay, chosen by the **worst member's** analytic 3-sigma PES
    subject to the floors on every plant (nominal and members): every
-   candidate is scored first on the plants that were worst for the first
+   candidate is scored first on the plant(s) that were worst for the first
    one (a lower bound of its worst-member PES), the rest lazily in ascending
    order of that bound; margins are screened, the choice verified exactly
    (:class:`~dvsc.pipeline.optimize_eval.LoopEvaluator`). Observers are
@@ -36,10 +40,14 @@ choices only:
 5. the integral action (bias observer, :func:`~dvsc.pipeline.rules.integral_action`) on, off, or
    (``integral="auto"``, the default) both in the grid: on the example drive the bias pole's phase lag at
    crossover costs more PES than the integrator removes; ``phi`` from the noise on ``S``
-   (:func:`~dvsc.pipeline.rules.phi_for_probability`) for the chosen candidate.
+   (:func:`~dvsc.pipeline.rules.phi_for_probability`) for the chosen candidate;
+6. the observer form (``forms``, both by default) in the grid: the prediction observer (eq. 2.28) or the
+   current estimator of the same gain (eq. 3.23, ``x_hat = xi + M (y - C xi)``: the estimate uses the
+   sample just read, about one sample less lag at crossover); the notches are sized per form (the
+   current form's direct feedthrough raises the controller's gain towards Nyquist).
 
-The controller is the prediction-observer DVSC law of eq. 2.33 on the
-design model, with its fixed blocks (:func:`dvsc.design.implemented.implemented_controller`,
+The controller is the DVSC law of eq. 2.33 on the design model with the chosen observer form and its
+fixed blocks (:func:`dvsc.design.implemented.implemented_controller`, ``form=``,
 ``observer_input="law"``): what ``dvsc.simulate`` runs and the C export writes.
 """
 
@@ -71,8 +79,8 @@ from .rules_scale import balance, plant_scales
 from .scenarios import design_observer
 from .target import design_target
 
-__all__ = ["RobustDesign", "robust_design", "ROBUST_ALPHAS", "ROBUST_Q_SCALES", "ROBUST_RHOS", "CUTOFF_RATIO",
-           "DELAY_SPAN", "NOTCH_ROUNDS", "SUBSET_MEMBERS"]
+__all__ = ["RobustDesign", "robust_design", "ROBUST_ALPHAS", "ROBUST_Q_SCALES", "ROBUST_RHOS", "ROBUST_FORMS",
+           "CUTOFF_RATIO", "KEEP_MODES", "DELAY_SPAN", "NOTCH_ROUNDS", "SUBSET_MEMBERS"]
 
 #: Alphas of the robust grid: a sliding pole nearer z = 0 keeps the controller's gain flat towards Nyquist
 #: (at -0.9 it rises by ~15 dB to Nyquist on the example drive, where the aliased modes sit).
@@ -82,15 +90,21 @@ ROBUST_ALPHAS = (-0.5, -0.3, -0.15)
 ROBUST_Q_SCALES = (0.03, 0.06, 0.1, 0.2, 0.3)
 #: Relative rhos (``rho_abs = rho_rel / g^2``).
 ROBUST_RHOS = (1e4, 1e8)
+#: Observer forms of the grid: prediction (eq. 2.28) and current estimator (eq. 3.23).
+ROBUST_FORMS = ("prediction", "current")
 #: Lightly damped modes above this x the full-model Kalman target's crossover leave the design model.
 CUTOFF_RATIO = 1.25
+#: Design models of the grid: the lowest this many lightly damped modes above the cutoff kept in the model.
+KEEP_MODES = (0, 1)
 #: Extra design delays tried: the rule's ``d0`` and this many samples either side.
 DELAY_SPAN = 1
 #: Notch placement rounds per target (design, check the bands, re-size, design again).
 NOTCH_ROUNDS = 3
-#: The lower bound of a candidate's worst-member PES is taken over the nominal plant and this many members
-#: (those worst for the first candidate scored in full).
-SUBSET_MEMBERS = 3
+#: The lower bound of a candidate's worst-member PES is taken over this many plants (those worst for the first
+#: candidate scored in full, the nominal one included). On the example drive the worst plant (least gain,
+#: lowest modes, longest delay) is the same for every candidate: one plant bounds as tightly as four, at a
+#: quarter of the cost (the bound only orders and prunes; the choice is the same).
+SUBSET_MEMBERS = 1
 
 
 @dataclass(frozen=True, repr=False)
@@ -103,8 +117,13 @@ class RobustDesign(Result):
     integral_action : bool
         Whether the chosen candidate has the bias observer (integral action); with ``integral="auto"`` both
         structures are in the grid.
+    form : str
+        The observer form of the controller that runs: ``"prediction"`` (eq. 2.28) or ``"current"``
+        (eq. 3.23, gain ``M`` of the target / bias observer; its prediction gain is ``A M``).
     delays : int
         Extra whole-sample input delays of the design model (the blocks' lag at crossover).
+    kept_modes : int
+        Lightly damped modes above the rule's cutoff kept in the design model (stabilized by phase).
     cutoff : float
         rad/s; the lightly damped modes above it are out of the design model.
     removed : tuple of RemovedMode
@@ -120,6 +139,8 @@ class RobustDesign(Result):
     target : TargetDesign
     integral : IntegralAction or None
     observer : ObserverDesign
+        The observer's design (prediction form; with ``form = "current"`` the controller runs its current
+        estimator).
     hyperplane : HyperplaneDesign
     phi : PhiChoice
     parameters : DvscParameters
@@ -148,7 +169,9 @@ class RobustDesign(Result):
     rho_relative: float
     q_scale: float
     integral_action: bool
+    form: str
     delays: int
+    kept_modes: int
     cutoff: float
     removed: tuple
     notches: tuple
@@ -173,10 +196,11 @@ class RobustDesign(Result):
 
     def summary(self) -> str:
         """A few lines: the structure, the choice and the score."""
-        lines = [f"robust rules: design model of {self.model.n} states ({len(self.removed)} modes above "
+        kept = f", {self.kept_modes} kept" if self.kept_modes else ""
+        lines = [f"robust rules: design model of {self.model.n} states{kept} ({len(self.removed)} modes above "
                  f"{num(self.cutoff / (2 * math.pi))} Hz left to gain stabilization), {len(self.notches)} automatic "
                  f"notch(es), {self.delays} extra design delay(s), integral action "
-                 f"{'on' if self.integral_action else 'off'}; alpha = {num(self.alpha)}, rho relative "
+                 f"{'on' if self.integral_action else 'off'}, {self.form} observer; alpha = {num(self.alpha)}, rho relative "
                  f"{num(self.rho_relative)}, Q x {num(self.q_scale)}", self.score.summary()]
         return "\n".join(lines + [f"WARNING: {w}" for w in self.warnings])
 
@@ -223,16 +247,25 @@ class _Grid:
                 self.hyper[key] = None
         return self.hyper[key]
 
-    def controller(self, q: float, d: int, a: float, r: float, blocks: tuple, out_blocks: tuple) -> Any:
+    def observer_kwargs(self, q: float, d: int, form: str) -> dict[str, Any]:
+        """How :func:`implemented_controller` takes the observer of ``(q, d)`` in ``form``."""
+        tg, ia, od = self.observer(q, d)
+        if form == "prediction":
+            return {"observer": od.observer}
+        if ia is not None:
+            return {"H": ia.current_gain, "form": "current", "augmentation": "bias"}
+        return {"H": np.ravel(tg.M), "form": "current", "augmentation": "none"}
+
+    def controller(self, q: float, d: int, a: float, r: float, blocks: tuple, out_blocks: tuple,
+                   form: str = "prediction") -> Any:
         hd = self.hyperplane(d, a, r)
         if hd is None:
             return None
         m, _ = self.model(d)
         try:
-            obs = self.observer(q, d)[2]
-            return implemented_controller((m.A, m.B, m.C), hd.G, K=1.0 - a, phi=1.0, observer=obs.observer,
-                                          ts=m.ts, input_blocks=blocks, output_blocks=out_blocks,
-                                          observer_input="law")
+            return implemented_controller((m.A, m.B, m.C), hd.G, K=1.0 - a, phi=1.0, ts=m.ts, input_blocks=blocks,
+                                          output_blocks=out_blocks, observer_input="law",
+                                          **self.observer_kwargs(q, d, form))
         except (DvscError, np.linalg.LinAlgError, ValueError):
             return None
 
@@ -248,13 +281,13 @@ def _delay_rule(blocks: Sequence[Any], wc: float, ts: float) -> int:
 
 
 def _structure(grid: _Grid, bands: BandResponses | None, q: float, a: float, r: float, wc: float, user_in: tuple,
-               user_out: tuple, floors: MarginFloors, margin_db: float) -> tuple[tuple, int]:
+               user_out: tuple, floors: MarginFloors, margin_db: float, form: str) -> tuple[tuple, int]:
     """``(automatic notches, extra delays)`` of one candidate: design, check the bands, re-size, design again."""
     ts = grid.reduced.ts
     notch_set: dict[int, Any] = {}
     d0 = _delay_rule(user_in, wc, ts)
     for _ in range(NOTCH_ROUNDS):
-        k = grid.controller(q, d0, a, r, user_in, user_out)
+        k = grid.controller(q, d0, a, r, user_in, user_out, form)
         if k is None or bands is None:
             break
         new, _ = place_notches(_response_of(k), bands, notch_set, floors, margin_db=margin_db)
@@ -266,7 +299,7 @@ def _structure(grid: _Grid, bands: BandResponses | None, q: float, a: float, r: 
 
 
 def _check_grid(alphas: Sequence[float], q_scales: Sequence[float], rhos: Sequence[float],
-                integral: bool | str) -> tuple[list, list, list, tuple]:
+                integral: bool | str, forms: Sequence[str]) -> tuple[list, list, list, tuple, tuple]:
     al, qs, rs = [float(a) for a in alphas], [float(q) for q in q_scales], [float(r) for r in rhos]
     if not (al and qs and rs):
         raise InputError("alphas, q_scales and rhos must each hold at least one value")
@@ -281,7 +314,10 @@ def _check_grid(alphas: Sequence[float], q_scales: Sequence[float], rhos: Sequen
         ias = (bool(integral),)
     else:
         raise InputError(f"integral must be True, False or 'auto'; got {integral!r}")
-    return al, qs, rs, ias
+    fs = (forms,) if isinstance(forms, str) else tuple(dict.fromkeys(forms))
+    if not fs or any(f not in ROBUST_FORMS for f in fs):
+        raise InputError(f"forms must be a non-empty sequence of 'prediction' / 'current'; got {forms!r}")
+    return al, qs, rs, ias, fs
 
 
 def _cutoff(plant: SampledPlant, disturbances: Any, omega: Any) -> float:
@@ -294,10 +330,29 @@ def _cutoff(plant: SampledPlant, disturbances: Any, omega: Any) -> float:
     return CUTOFF_RATIO * float(full.crossover)
 
 
+def _design_models(plant: SampledPlant, cutoff: float, keeps: Sequence[int], plants: list) -> dict[int, tuple]:
+    """``{kept: (cutoff, design model, removed modes with bands, BandResponses or None)}`` (module docstring, 1).
+
+    ``kept`` of the lowest modes above ``cutoff`` stay in the model: the cutoff moves to the geometric middle
+    of the last one kept and the next (a count that would keep every mode is left out).
+    """
+    out: dict[int, tuple] = {}
+    removed0 = reduce_model(plant, cutoff)[1]
+    for k in keeps:
+        if k and k >= len(removed0):
+            continue
+        c = cutoff if k == 0 else 2 * math.pi * math.sqrt(removed0[k - 1].frequency_hz * removed0[k].frequency_hz)
+        red, removed = reduce_model(plant, c)
+        removed = mode_bands(removed, plants)
+        out[k] = (c, red, removed, BandResponses(plants, removed) if removed else None)
+    return out
+
+
 def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[FamilyMember] = (),
                   track_pitch: float | None = None, floors: MarginFloors = DEFAULT_FLOORS,
                   alphas: Sequence[float] = ROBUST_ALPHAS, q_scales: Sequence[float] = ROBUST_Q_SCALES,
-                  rhos: Sequence[float] = ROBUST_RHOS, cutoff: float | None = None, integral: bool | str = "auto",
+                  rhos: Sequence[float] = ROBUST_RHOS, forms: Sequence[str] = ROBUST_FORMS,
+                  cutoff: float | None = None, keep_modes: Sequence[int] = KEEP_MODES, integral: bool | str = "auto",
                   integrator_ratio: float = DEFAULT_INTEGRATOR_RATIO, notch_margin_db: float = NOTCH_MARGIN_DB,
                   input_blocks: Sequence[Any] = (), output_blocks: Sequence[Any] = (), omega: Any = None
                   ) -> RobustDesign:
@@ -316,8 +371,13 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
         On every plant (default GM >= 6 dB, PM >= 30 deg, peak ``|S|`` <= 6 dB).
     alphas, q_scales, rhos : sequence of float
         The grid (:data:`ROBUST_ALPHAS`, :data:`ROBUST_Q_SCALES`, :data:`ROBUST_RHOS`).
+    forms : sequence of {"prediction", "current"}
+        Observer forms of the grid (:data:`ROBUST_FORMS`: both; the worst-member PES chooses).
     cutoff : float, optional
         rad/s (default :data:`CUTOFF_RATIO` x the full-model Kalman target's crossover).
+    keep_modes : sequence of int
+        Design models of the grid: the lowest this many lightly damped modes above ``cutoff`` kept in the
+        model (:data:`KEEP_MODES`; module docstring, 1).
     integral : bool or "auto"
         Integral action (bias observer); ``"auto"`` puts both structures in the grid and lets the
         worst-member PES choose.
@@ -336,7 +396,7 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
     Raises
     ------
     InputError
-        Empty grids, alphas outside (-1, 0), a bad ``integral``, bad disturbances.
+        Empty grids, alphas outside (-1, 0), a bad ``integral``, ``forms`` or ``keep_modes``, bad disturbances.
     DesignError
         No candidate is stable with the floors on every plant (the message gives the best one's figures).
 
@@ -346,60 +406,67 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
     >>> from dvsc.pipeline.plant import plant_from_modes
     >>> p = plant_from_modes([(1e9, 0.0, 0.0), (2e8, 6000.0, 0.02)], ts=25e-6, input_delay=0.3)
     >>> r = robust_design(p, [force_noise(1e-4), sensor_noise(1e-3)], alphas=[-0.3], q_scales=[0.1],
-    ...                   rhos=[1e4], integral=False)
-    >>> r.model.n < p.n, r.score.feasible, len(r.removed)
-    (True, True, 1)
+    ...                   rhos=[1e4], integral=False, forms=["current"])
+    >>> r.model.n < p.n, r.score.feasible, len(r.removed), r.controller.observer.form
+    (True, True, 1, 'current')
     """
     t0 = time.process_time()
-    al, qs, rs, ias = _check_grid(alphas, q_scales, rhos, integral)
+    al, qs, rs, ias, fs = _check_grid(alphas, q_scales, rhos, integral, forms)
+    keeps = sorted({int(k) for k in keep_modes})
+    if not keeps or keeps[0] < 0 or any(int(k) != k for k in keep_modes):
+        raise InputError(f"keep_modes must be a non-empty sequence of integers >= 0; got {list(keep_modes)!r}")
     ev = LoopEvaluator(plant, disturbances, members, over="worst", floors=floors, track_pitch=track_pitch)
     ts = plant.ts
     notes: list[str] = []
     cutoff = _cutoff(plant, ev.disturbances, omega) if cutoff is None else float(cutoff)
-    red, removed = reduce_model(plant, cutoff)
-    removed = mode_bands(removed, [p for _, p in ev.plants])
-    notes.append(f"design model: {red.n} of {plant.n} states; {len(removed)} lightly damped mode(s) above "
-                 f"{num(cutoff / (2 * math.pi))} Hz left to gain stabilization"
-                 + (": " if removed else "")
-                 + ", ".join(f"{m.frequency_hz:.0f} Hz (family {m.band_hz[0]:.0f}-{m.band_hz[1]:.0f})"
-                             for m in removed))
-    grids = {ia: _Grid(red, plant, ev.disturbances, ia, integrator_ratio, omega) for ia in ias}
-    bands = BandResponses([p for _, p in ev.plants], removed) if removed else None
+    plants = [p for _, p in ev.plants]
+    models = _design_models(plant, cutoff, keeps, plants)
+    grids = {(kk, ia): _Grid(red, plant, ev.disturbances, ia, integrator_ratio, omega)
+             for kk, (_, red, _, _) in models.items() for ia in ias}
     user_in, user_out = tuple(input_blocks), tuple(output_blocks)
     structures: dict[tuple, tuple[tuple, int]] = {}
-    for ia, grid in grids.items():
+    for (kk, ia), grid in grids.items():
+        bands = models[kk][3]
         for q in qs:
             tg0 = grid.observer(q, 0)[0]
             if tg0.crossover is None:
                 continue
             wc = float(tg0.crossover)
-            for a in al:
-                for r in rs:
-                    structures[(ia, q, a, r)] = _structure(grid, bands, q, a, r, wc, user_in, user_out, floors,
-                                                           notch_margin_db)
+            for f in fs:
+                for a in al:
+                    for r in rs:
+                        structures[(kk, ia, f, q, a, r)] = _structure(grid, bands, q, a, r, wc, user_in, user_out,
+                                                                      floors, notch_margin_db, f)
     if not structures:
         raise DesignError("robust rules: no target weight gives a target loop with a crossover")
     ctrl: dict[tuple, Any] = {}
-    for (ia, q, a, r), (nb, d0) in structures.items():
+    for (kk, ia, f, q, a, r), (nb, d0) in structures.items():
         for d in range(max(0, d0 - DELAY_SPAN), d0 + DELAY_SPAN + 1):
-            k = grids[ia].controller(q, d, a, r, user_in + nb, user_out)
+            k = grids[(kk, ia)].controller(q, d, a, r, user_in + nb, user_out, f)
             if k is not None:
-                ctrl[(ia, q, d, a, r)] = k
+                ctrl[(kk, ia, f, q, d, a, r)] = k
     if not ctrl:
         raise DesignError("robust rules: no candidate of the grid could be designed")
     best, full_pes, tried = _choose(ev, ctrl)
     if best is None:
         near = min(tried, key=lambda t: t[1].worst_pes, default=None)
         why = "" if near is None else (
-            f"; the least worst-member PES screened ({num(near[1].worst_pes)}, integral "
-            f"{'on' if near[0][0] else 'off'}, q x {num(near[0][1])}, {near[0][2]} delay(s), alpha "
-            f"{num(near[0][3])}, rho {num(near[0][4])}) fails: {near[1].reason}")
+            f"; the least worst-member PES screened ({num(near[1].worst_pes)}, {near[0][0]} mode(s) kept, integral "
+            f"{'on' if near[0][1] else 'off'}, {near[0][2]} observer, q x {num(near[0][3])}, {near[0][4]} delay(s), "
+            f"alpha {num(near[0][5])}, rho {num(near[0][6])}) fails: {near[1].reason}")
         raise DesignError(f"robust rules: no candidate of {len(ctrl)} meets the floors on every plant "
                           f"({len(ev.plants)} plants){why}")
     key, best_score = best
-    ia, q, d, a, r = key
-    grid = grids[ia]
-    notches = structures[(ia, q, a, r)][0]
+    kk, ia, form, q, d, a, r = key
+    grid = grids[(kk, ia)]
+    notches = structures[(kk, ia, form, q, a, r)][0]
+    cutoff, red, removed, _ = models[kk]
+    notes.append(f"design model: {red.n} of {plant.n} states"
+                 + (f" ({kk} lightly damped mode(s) above the rule's cutoff kept, stabilized by phase)" if kk else "")
+                 + f"; {len(removed)} lightly damped mode(s) above {num(cutoff / (2 * math.pi))} Hz left to gain "
+                 "stabilization" + (": " if removed else "")
+                 + ", ".join(f"{m.frequency_hz:.0f} Hz (family {m.band_hz[0]:.0f}-{m.band_hz[1]:.0f})"
+                             for m in removed))
     m, _ = grid.model(d)
     tg, iad, od = grid.observer(q, d)
     hd = grid.hyperplane(d, a, r)
@@ -408,15 +475,15 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
     phi = phi_for_probability(req, st)
     params = dvsc_parameters(alpha=a, dt=ts, phi=phi)
     pc = PhiChoice(phi, params, st, layer_check(phi, st, required=req), "probability", phi / st.sigma_S)
-    k = implemented_controller((m.A, m.B, m.C), hd.G, K=params.K, phi=params.phi, observer=od.observer, ts=m.ts,
+    k = implemented_controller((m.A, m.B, m.C), hd.G, K=params.K, phi=params.phi, ts=m.ts,
                                input_blocks=user_in + notches, output_blocks=user_out, observer_input="law",
-                               name="DVSC (robust rules)")
+                               name="DVSC (robust rules)", **grid.observer_kwargs(q, d, form))
     notes += [f"notch: {b.name} at {b.parameters['center_hz']:.0f} Hz, {b.parameters['depth_db']:.1f} dB, "
               f"{b.parameters['width_hz']:.0f} Hz wide" for b in notches]
     notes.append(f"{len(ctrl)} candidates, {len(full_pes)} scored on all {len(ev.plants)} plants, "
                  f"{len(tried)} screened")
-    return RobustDesign(a, r * grid.rho_unit, r, q, ia, d, cutoff, removed, notches, user_in + notches, user_out,
-                        m, np.ravel(hd.G), np.ravel(hd.F)[None, :], tg, iad, od, hd, pc, params, best_score,
+    return RobustDesign(a, r * grid.rho_unit, r, q, ia, form, d, kk, cutoff, removed, notches, user_in + notches,
+                        user_out, m, np.ravel(hd.G), np.ravel(hd.F)[None, :], tg, iad, od, hd, pc, params, best_score,
                         len(ctrl), len(full_pes), tuple(notes), tuple(pc.check.warnings), time.process_time() - t0, k)
 
 
@@ -433,8 +500,8 @@ def _choose(ev: LoopEvaluator, ctrl: dict) -> tuple[Any, dict, list]:
         return full_pes[key]
 
     ms0 = full(next(iter(ctrl)))
-    order = np.argsort([-m.three_sigma if math.isfinite(m.three_sigma) else -math.inf for m in ms0[1:]])
-    subset = (0,) + tuple(int(i) + 1 for i in order[:SUBSET_MEMBERS])
+    order = np.argsort([-m.three_sigma if math.isfinite(m.three_sigma) else -math.inf for m in ms0])
+    subset = tuple(int(i) for i in order[:max(1, SUBSET_MEMBERS)])
     bound = {}
     for key, k in ctrl.items():
         ms = full_pes[key] if key in full_pes else ev.members(k, margins_how=None, which=subset)

@@ -17,7 +17,7 @@ constraints, :mod:`dvsc.project.build_dual`), then the arguments, and only then 
   those of the cached choice;
 * ``export``: the chosen DVSC as C99 code (:mod:`dvsc.export.c_dual`: inputs head position and
   target, outputs the VCM and PZT commands after the controller's input blocks, the per-channel
-  boundary-layer law, the PZT command limit ``stroke / |PZT static gain|`` with back-calculation and
+  boundary-layer law, the PZT command limit ``stroke / |PZT static gain|`` with its anti-windup and
   the ``[pes]`` start-up of ``transient_steps``, all as in ``simulate``) and ``controller.json`` (its
   matrices, :func:`dvsc.export.c_dual.multi_controller_export`), in ``out/export/``.
 """
@@ -38,7 +38,8 @@ from .results_dual import DualCheckResult, DualDesignRun, DualSimulationRun, Dua
 from .schema import read_design_bytes
 from .schema_dual import parse_dual_design
 
-__all__ = ["check_dual_file", "design_dual_file", "simulate_dual_file", "sweep_dual_file", "export_dual_file"]
+__all__ = ["check_dual_file", "design_dual_file", "simulate_dual_file", "sweep_dual_file", "export_dual_file",
+           "check_dual_doc", "dual_choice"]
 
 Progress = Callable[[str], None] | None
 
@@ -48,8 +49,39 @@ def _say(progress: Progress) -> Callable[[str], None]:
 
 
 def _check(path: str | Path) -> tuple[DualCheckResult, str]:
-    p, doc, raw = read_design_bytes(path)
-    spec = parse_dual_design(doc, p)
+    return check_dual_doc(*read_design_bytes(path))
+
+
+def check_dual_doc(path: str, doc: dict, raw: bytes) -> tuple[DualCheckResult, str]:
+    """``dvsc check`` of a two-actuator file already read (:func:`dvsc.project.schema.read_design_bytes`), and its
+    design-cache key.
+
+    Parameters
+    ----------
+    path : str
+        The file name used in the messages.
+    doc : dict
+        The parsed TOML.
+    raw : bytes
+        The file's bytes (the cache key: :func:`dvsc.project.cache.file_hash`).
+
+    Returns
+    -------
+    (DualCheckResult, str)
+
+    Raises
+    ------
+    DesignFileError
+        Every problem of the file, each with its key path.
+
+    Examples
+    --------
+    >>> from dvsc.project.schema import read_design_bytes
+    >>> r, key = check_dual_doc(*read_design_bytes("examples/dual_stage.toml"))
+    >>> r.plant.n, len(key)
+    (22, 64)
+    """
+    spec = parse_dual_design(doc, path)
     b = check_dual(spec)
     if b.problems:
         raise DesignFileError(spec.path, [f"{spec.path}: {x}" for x in b.problems])
@@ -149,6 +181,40 @@ def _choice(chk: DualCheckResult, key: str, *, out: Any, design: Any, say: Calla
     if out is not None:
         dual_cache.store(out, key, block)
     return block["choice"], "computed"
+
+
+def dual_choice(chk: DualCheckResult, key: str, *, out: str | Path | None = None, design: str | Path | None = None,
+                progress: Progress = None) -> tuple[dict, str]:
+    """The choice of ``dvsc design`` for this file (what ``simulate`` and ``campaign`` rebuild the controllers from).
+
+    Reused from ``out/.cache`` or ``design`` when computed for this very file (its bytes and dvsc version), else the
+    searches run now and the choice is cached in ``out/.cache``.
+
+    Parameters
+    ----------
+    chk : DualCheckResult
+        :func:`check_dual_doc`.
+    key : str
+        Its cache key.
+    out : str or Path, optional
+        The command's ``--out``.
+    design : str or Path, optional
+        A ``design.json`` of this file.
+    progress : callable, optional
+
+    Returns
+    -------
+    (dict, str)
+        :func:`dvsc.pipeline.dual_design.choice_of`'s parameters and where they came from.
+
+    Raises
+    ------
+    DesignFileError
+        ``design`` is not a ``design.json`` of this file.
+    DesignError
+        The searches find no admissible point.
+    """
+    return _choice(chk, key, out=out, design=design, say=_say(progress))
 
 
 def simulate_dual_file(path: str | Path, *, out: str | Path | None = None, scenarios: list[str] | None = None,

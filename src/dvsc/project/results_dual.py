@@ -18,8 +18,8 @@ from .schema_dual import refusal
 
 __all__ = ["DualCheckResult", "DualDesignRun", "DualSimulationRun", "DualSweepRun", "SINGLE_TOOLS"]
 
-#: The tools that design one actuator only (named in the refusal).
-SINGLE_TOOLS = "dvsc tune and campaign"
+#: The tool that designs one actuator only (named in the refusal; ``dvsc campaign`` takes both).
+SINGLE_TOOLS = "dvsc tune"
 
 
 def _actuator_line(a: Any, ts: float, unit: str) -> str:
@@ -58,7 +58,7 @@ class DualCheckResult(Result):
     Traceback (most recent call last):
     ...
     dvsc.errors.DesignFileError: d.toml: 1 problem(s)
-      - d.toml: dual_stage: a two-actuator (dual-stage) design file; dvsc tune and campaign handle one actuator only (two actuators: dvsc check, design, simulate, sweep and export)
+      - d.toml: dual_stage: a two-actuator (dual-stage) design file; dvsc tune handles one actuator only (two actuators: dvsc check, design, simulate, sweep, campaign and export)
     """
 
     spec: Any
@@ -105,6 +105,10 @@ class DualCheckResult(Result):
                  f"; floors GM {db(d.gain_margin_db)}, PM {deg(d.phase_margin_deg)}, peak |S| {db(d.peak_sensitivity_db)}",
                  f"  baseline: {s.baseline.kind} (PZT integral law + VCM PID fed the PZT estimate, automatic notches)",
                  f"  family: {len(self.members)} member(s)" if self.members else "  family: none"]
+        c = getattr(s, "campaign", None)
+        if c is not None:
+            lines.append(f"  campaign: {num(c.runs)} runs ({c.n_members} member(s) x {len(c.seeds)} seed(s) x "
+                         f"{len(c.controllers)} controller(s)), each {c.transient_steps} + {c.n_steps} steps")
         lines += [f"  note: {x}" for x in self.notes]
         return "\n".join(lines)
 

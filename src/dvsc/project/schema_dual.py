@@ -18,7 +18,9 @@ of :mod:`dvsc.pipeline.dual_design` beside the decoupled dual-stage baseline. It
   both actuators) times PZT gain factors;
 * ``[[disturbances]]``, ``[pes]``, ``[meta]``, ``[frequency]`` as in one-actuator files
   (:mod:`dvsc.project.schema_servo`); the force noise acts on the VCM;
-* ``[sweep]``: a grid of target crossover x PZT weight (``dvsc sweep``).
+* ``[sweep]``: a grid of target crossover x PZT weight (``dvsc sweep``);
+* ``[campaign]``: a Monte Carlo campaign over members x disturbance seeds x the two controllers
+  (``dvsc campaign``; :mod:`dvsc.project.schema_campaign_dual`).
 
 :func:`parse_dual_design` collects every problem (key path, value, what was expected) before
 raising one :class:`~dvsc.errors.DesignFileError`, as :func:`dvsc.project.schema.parse_design`
@@ -40,6 +42,7 @@ from .._result import Result
 from ..errors import DesignFileError
 from .schema import MetaSpec
 from .schema_base import LIMITS, Bool, Checked, Num, Text, bad, fld, note, section, vector
+from .schema_campaign_dual import DualCampaignTable, check_dual_campaign
 from .schema_family import RangeSpec, Values
 from .schema_loop import FrequencySpec
 from .schema_messages import unknown_key, validate_sections
@@ -60,7 +63,6 @@ SINGLE_ONLY = {
     "observer": "the observer is the target filter's (prediction form)",
     "scenarios": "dvsc simulate runs the stroke-limited track following of [pes]",
     "blocks": "the DVSC's blocks are [dvsc] notch_depth_db and integrator_hz",
-    "campaign": "campaigns support one actuator only for now",
     "rules": "the design rules of [rules] are for one actuator; [dvsc] layer_sigmas sets the layers",
     "optimize": "[dvsc] is already a search",
 }
@@ -109,8 +111,9 @@ def refusal(path: str, what: str) -> DesignFileError:
     >>> refusal("d.toml", "dvsc tune").problems[0][:60]
     'd.toml: dual_stage: a two-actuator (dual-stage) design file;'
     """
-    return DesignFileError(path, [f"{path}: {DUAL_KEY}: a two-actuator (dual-stage) design file; {what} handle one "
-                                  "actuator only (two actuators: dvsc check, design, simulate, sweep and export)"])
+    return DesignFileError(path, [f"{path}: {DUAL_KEY}: a two-actuator (dual-stage) design file; {what} handles one "
+                                  "actuator only (two actuators: dvsc check, design, simulate, sweep, campaign and "
+                                  "export)"])
 
 
 _Alpha = Annotated[float, Field(strict=True, gt=-1.0, lt=0.0, allow_inf_nan=False)]
@@ -338,6 +341,8 @@ class DualDesignFile(Checked):
     pes: PesSpec = fld(PesSpec, "how the PES is scored and the stroke-limited run", factory=True)
     frequency: FrequencySpec = fld(FrequencySpec, "the frequency grid of the drawings", factory=True)
     sweep: DualSweepSpec | None = fld(None, "a target crossover x PZT weight grid (dvsc sweep)")
+    campaign: DualCampaignTable | None = fld(None, "a Monte Carlo campaign over members x seeds x controllers "
+                                             "(dvsc campaign)")
 
 
 @dataclass(frozen=True, repr=False)
@@ -351,6 +356,8 @@ class DualDesignSpec(Result):
         The sections.
     family : DualFamilySpec or None
     sweep : DualSweepSpec or None
+    campaign : DualCampaignSpec or None
+        The validated ``[campaign]``.
     source : dict
         The parsed TOML.
 
@@ -373,6 +380,7 @@ class DualDesignSpec(Result):
     frequency: Any
     sweep: Any = None
     source: dict = field(default_factory=dict, metadata={"json": False})
+    campaign: Any = None
 
     kind = "dual-stage"
 
@@ -487,10 +495,14 @@ def parse_dual_design(doc: dict, path: str = "<design>") -> DualDesignSpec:
     problems += _nyquist_problems(got)
     if "disturbances" in got:
         problems += _disturbance_problems(got["disturbances"])
+    campaign = None
+    if got.get("campaign") is not None:
+        campaign, more = check_dual_campaign(got["campaign"], got)
+        problems += more
     if problems:
         raise DesignFileError(path, [f"{path}: {p}" for p in problems])
     meta = got["meta"]
     return DualDesignSpec(path=path, name=meta.name or Path(path).stem, description=meta.description,
                           dual_stage=got["dual_stage"], dvsc=got["dvsc"], baseline=got["baseline"], family=got["family"],
                           disturbances=tuple(got["disturbances"]), pes=got["pes"], frequency=got["frequency"],
-                          sweep=got["sweep"], source=doc)
+                          sweep=got["sweep"], source=doc, campaign=campaign)
