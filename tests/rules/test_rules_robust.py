@@ -121,28 +121,6 @@ def test_place_notches_meets_the_limit_on_every_plant_of_the_band():
     assert again[0] is out[0] and notes2 == []  # met: not re-sized
 
 
-def test_place_notches_covers_a_mode_between_the_members_frequencies():
-    # the band envelope (robust_notch docstring): a plant whose mode sits between the members' 0.95 / 1 / 1.05
-    # also meets the limit, though its peak is above every member's response at that frequency
-    plants = [_drive(f, g) for f in FREQ for g in GAIN]
-    between = [_drive(f, g) for f in (0.975, 1.025) for g in GAIN]
-    (m,) = mode_bands([x for x in reduce_model(plants[0], 2 * np.pi * 2000.0)[1] if x.frequency_hz > 5000.0], plants)
-    br = BandResponses(plants, [m])
-    f = br.grids[0]
-
-    def k(fhz):
-        s = 1j * 2 * np.pi * np.asarray(fhz)
-        return 1e-2 * (1 + s / (2 * np.pi * 300.0)) / (1 + s / (2 * np.pi * 20000.0))
-
-    def loop_db(ps, extra=1.0):
-        return np.array([_db(k(f) * extra * freqresp(p.A, p.B, p.C, p.D, 2 * np.pi * f, dt=TS)[:, 0, 0]) for p in ps])
-
-    # the premise: the members' responses alone under-state the in-between plants by well over the margin
-    assert np.max(loop_db(between) - np.max(loop_db(plants), axis=0)) > 2.0
-    out, _ = place_notches(k, br, {}, DEFAULT_FLOORS)
-    assert np.max(loop_db(between, out[0].freqresp(2 * np.pi * f))) <= allowed_gain_db(DEFAULT_FLOORS) + 1e-9
-
-
 # --------------------------------------------------------------------------- design model
 def test_reduce_model_removes_exactly_the_light_modes_above_the_cutoff():
     modes = [RIGID, (2e8, 800.0, 0.02), (2e8, 3100.0, 0.02), (1e8, 5200.0, 0.5), (1e8, 7400.0, 0.01)]

@@ -44,5 +44,11 @@ def test_robust_rules_are_the_dvsc_that_runs(design):
     assert any("robust = true" in n for n in design["servo"]["notes"])
 
 
+def test_the_default_observer_form_is_the_one_the_simulator_runs(design):
+    # robust_design's default forms: the prediction observer (eq. 2.28); the servo simulation above ran it
+    assert design["rules"]["form"] == "prediction"
+    assert all(row["simulated_three_sigma"] is not None for row in design["servo"]["family"]["rows"]["DVSC"])
+
+
 def test_integral_given_in_the_file_is_kept(design):
     assert design["rules"]["integral_action"] is False  # the file says integral = false: not searched

@@ -15,8 +15,8 @@ choices only:
    mode's frequency band over the family (:func:`~dvsc.pipeline.robust_model.mode_bands`). The lowest
    ``k`` of those modes may stay in the model (``keep_modes``, :data:`KEEP_MODES`: ``k = 0`` and ``1`` in the
    grid), the observer-based law then stabilizing them by phase: on the example drive the 3.1 kHz mode, at
-   ~4x crossover, keeps its phase margin over the family's +-5 % and its notch (~25 dB, ~20 deg of phase at
-   crossover) is saved; whichever the worst member's PES prefers, verified on every plant;
+   ~4x crossover, keeps its phase margin over the family's +-5 % and its notch (24-29 dB, 12-16 deg of
+   phase at crossover) is saved; whichever the worst member's PES prefers, verified on every plant;
 2. **automatic notches** in series with the controller output (the observer
    is fed the law's output, so the controller is exactly notches x law):
    wherever the loop gain at a removed mode's band exceeds the floors' limit
@@ -41,14 +41,18 @@ choices only:
    (``integral="auto"``, the default) both in the grid: on the example drive the bias pole's phase lag at
    crossover costs more PES than the integrator removes; ``phi`` from the noise on ``S``
    (:func:`~dvsc.pipeline.rules.phi_for_probability`) for the chosen candidate;
-6. the observer form (``forms``, both by default) in the grid: the prediction observer (eq. 2.28) or the
-   current estimator of the same gain (eq. 3.23, ``x_hat = xi + M (y - C xi)``: the estimate uses the
-   sample just read, about one sample less lag at crossover); the notches are sized per form (the
-   current form's direct feedthrough raises the controller's gain towards Nyquist).
+6. the observer form (``forms``) in the grid: the prediction observer (eq. 2.28) or the current
+   estimator of the same gain (eq. 3.23, ``x_hat = xi + M (y - C xi)``: the estimate uses the sample
+   just read, about one sample less lag at crossover); the notches are sized per form (the current
+   form's direct feedthrough raises the controller's gain towards Nyquist). The default is the
+   prediction form only (:data:`DEFAULT_FORMS`): the simulator (``dvsc.pipeline.servo_sim``, so
+   ``dvsc design``'s servo simulation and ``dvsc simulate``) and the C export run the prediction observer
+   only and refuse a current estimator; ``forms=ROBUST_FORMS`` searches both (on the example drive the
+   current form wins by ~0.6-2.4 % of track of worst-member PES).
 
 The controller is the DVSC law of eq. 2.33 on the design model with the chosen observer form and its
 fixed blocks (:func:`dvsc.design.implemented.implemented_controller`, ``form=``,
-``observer_input="law"``): what ``dvsc.simulate`` runs and the C export writes.
+``observer_input="law"``); in the prediction form, what ``dvsc.simulate`` runs and the C export writes.
 """
 
 from __future__ import annotations
@@ -80,7 +84,7 @@ from .scenarios import design_observer
 from .target import design_target
 
 __all__ = ["RobustDesign", "robust_design", "ROBUST_ALPHAS", "ROBUST_Q_SCALES", "ROBUST_RHOS", "ROBUST_FORMS",
-           "CUTOFF_RATIO", "KEEP_MODES", "DELAY_SPAN", "NOTCH_ROUNDS", "SUBSET_MEMBERS"]
+           "DEFAULT_FORMS", "CUTOFF_RATIO", "KEEP_MODES", "DELAY_SPAN", "NOTCH_ROUNDS", "SUBSET_MEMBERS"]
 
 #: Alphas of the robust grid: a sliding pole nearer z = 0 keeps the controller's gain flat towards Nyquist
 #: (at -0.9 it rises by ~15 dB to Nyquist on the example drive, where the aliased modes sit).
@@ -90,8 +94,10 @@ ROBUST_ALPHAS = (-0.5, -0.3, -0.15)
 ROBUST_Q_SCALES = (0.03, 0.06, 0.1, 0.2, 0.3)
 #: Relative rhos (``rho_abs = rho_rel / g^2``).
 ROBUST_RHOS = (1e4, 1e8)
-#: Observer forms of the grid: prediction (eq. 2.28) and current estimator (eq. 3.23).
+#: Observer forms the grid can hold: prediction (eq. 2.28) and current estimator (eq. 3.23).
 ROBUST_FORMS = ("prediction", "current")
+#: The default: the prediction form, the one the simulator and the C export run (module docstring, 6).
+DEFAULT_FORMS = ("prediction",)
 #: Lightly damped modes above this x the full-model Kalman target's crossover leave the design model.
 CUTOFF_RATIO = 1.25
 #: Design models of the grid: the lowest this many lightly damped modes above the cutoff kept in the model.
@@ -101,9 +107,10 @@ DELAY_SPAN = 1
 #: Notch placement rounds per target (design, check the bands, re-size, design again).
 NOTCH_ROUNDS = 3
 #: The lower bound of a candidate's worst-member PES is taken over this many plants (those worst for the first
-#: candidate scored in full, the nominal one included). On the example drive the worst plant (least gain,
-#: lowest modes, longest delay) is the same for every candidate: one plant bounds as tightly as four, at a
-#: quarter of the cost (the bound only orders and prunes; the choice is the same).
+#: candidate scored in full, the nominal one included). The bound only orders and prunes (the choice is the
+#: same); on the example drive the worst plant (least gain, lowest modes, longest delay) is the same for
+#: every candidate, and one plant prunes as well as four (48 of 332 candidates scored in full either way,
+#: 106 against 146 CPU s).
 SUBSET_MEMBERS = 1
 
 
@@ -200,8 +207,8 @@ class RobustDesign(Result):
         lines = [f"robust rules: design model of {self.model.n} states{kept} ({len(self.removed)} modes above "
                  f"{num(self.cutoff / (2 * math.pi))} Hz left to gain stabilization), {len(self.notches)} automatic "
                  f"notch(es), {self.delays} extra design delay(s), integral action "
-                 f"{'on' if self.integral_action else 'off'}, {self.form} observer; alpha = {num(self.alpha)}, rho relative "
-                 f"{num(self.rho_relative)}, Q x {num(self.q_scale)}", self.score.summary()]
+                 f"{'on' if self.integral_action else 'off'}, {self.form} observer; alpha = {num(self.alpha)}, rho "
+                 f"relative {num(self.rho_relative)}, Q x {num(self.q_scale)}", self.score.summary()]
         return "\n".join(lines + [f"WARNING: {w}" for w in self.warnings])
 
 
@@ -351,7 +358,7 @@ def _design_models(plant: SampledPlant, cutoff: float, keeps: Sequence[int], pla
 def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[FamilyMember] = (),
                   track_pitch: float | None = None, floors: MarginFloors = DEFAULT_FLOORS,
                   alphas: Sequence[float] = ROBUST_ALPHAS, q_scales: Sequence[float] = ROBUST_Q_SCALES,
-                  rhos: Sequence[float] = ROBUST_RHOS, forms: Sequence[str] = ROBUST_FORMS,
+                  rhos: Sequence[float] = ROBUST_RHOS, forms: Sequence[str] = DEFAULT_FORMS,
                   cutoff: float | None = None, keep_modes: Sequence[int] = KEEP_MODES, integral: bool | str = "auto",
                   integrator_ratio: float = DEFAULT_INTEGRATOR_RATIO, notch_margin_db: float = NOTCH_MARGIN_DB,
                   input_blocks: Sequence[Any] = (), output_blocks: Sequence[Any] = (), omega: Any = None
@@ -372,7 +379,8 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
     alphas, q_scales, rhos : sequence of float
         The grid (:data:`ROBUST_ALPHAS`, :data:`ROBUST_Q_SCALES`, :data:`ROBUST_RHOS`).
     forms : sequence of {"prediction", "current"}
-        Observer forms of the grid (:data:`ROBUST_FORMS`: both; the worst-member PES chooses).
+        Observer forms of the grid (default :data:`DEFAULT_FORMS`, the prediction form that the simulator
+        and the C export run; :data:`ROBUST_FORMS` for both, the worst-member PES choosing).
     cutoff : float, optional
         rad/s (default :data:`CUTOFF_RATIO` x the full-model Kalman target's crossover).
     keep_modes : sequence of int

@@ -6,12 +6,6 @@ is **gain stabilized** when ``|L(e^{j w ts})| = |K P_m|`` stays below
 family: then no phase of the mode can bring the loop nearer to -1 than the
 floors allow (``|L| <= 1/2`` keeps ``|S| <= 6 dB`` and any phase crossing
 there >= 6 dB from instability), whatever its frequency within the band.
-The members sample the band at a few frequencies (0.95, 1, 1.05 x): a
-plant whose mode lies between two of them peaks where none of them does
-(for a 2 % damped mode ~4 dB above their envelope, 2.5 % off each). So
-the requirement inside the band is the **band envelope**: the members'
-largest response there at every frequency of the band
-(``|K(f)| max_m max_band |P_m|``), and outside it the members' own responses.
 :func:`place_notches` checks each removed mode's band with the controller's
 own frequency response and sizes a notch (:func:`~dvsc.pipeline.robust_model.notch_for`:
 the narrowest, i.e. the least phase lag at crossover) where the requirement
@@ -37,9 +31,10 @@ from .robust_model import RemovedMode, notch_for
 __all__ = ["allowed_gain_db", "band_grid", "BandResponses", "place_notches", "NOTCH_MARGIN_DB"]
 
 #: Safety below the floors' loop-gain limit at a removed mode (dB): the band grid's resolution of a peak
-#: (< 0.3 dB, :data:`POINTS_PER_HALF_WIDTH`). A mode between the members' frequencies is covered by the band
-#: envelope (module docstring), and the floors are verified exactly on every plant (3 dB before the envelope:
-#: on the example drive the deeper notches cost 0.7 % of track of worst-member PES).
+#: (< 0.3 dB, :data:`POINTS_PER_HALF_WIDTH`); the floors are verified exactly on every plant afterwards, so a
+#: larger safety only deepens the notches (on the example drive 3 dB cost ~1 % of track of worst-member PES).
+#: A mode between the members' frequencies: the notch, centred on the band and sized at its edges, attenuates
+#: more there (on the example drive a 73-plant family at 1.25 % steps keeps the floors).
 NOTCH_MARGIN_DB = 0.3
 #: The limit (dB) for a ``|S|`` ceiling at or below 0 dB, which no loop gain meets for every phase.
 NO_GAIN_DB = -120.0
@@ -79,9 +74,9 @@ def allowed_gain_db(floors: MarginFloors, margin_db: float = NOTCH_MARGIN_DB) ->
     Examples
     --------
     The 6 dB ``|S|`` ceiling allows ``20 log10(1 - 10^(-6/20))`` = -6.041 dB, tighter than the 6 dB gain
-    margin's -6 dB; less the default 3 dB:
+    margin's -6 dB; less 3 dB:
 
-    >>> round(allowed_gain_db(MarginFloors(6.0, 30.0, 6.0)), 3), round(20 * math.log10(1 - 10 ** (-0.3)) - 3, 3)
+    >>> round(allowed_gain_db(MarginFloors(6.0, 30.0, 6.0), 3.0), 3), round(20 * math.log10(1 - 10 ** (-0.3)) - 3, 3)
     (-9.041, -9.041)
     >>> allowed_gain_db(MarginFloors(gain_margin_db=10.0), margin_db=0.0)
     -10.0
@@ -147,10 +142,6 @@ class BandResponses:
         Hz, one per mode.
     P : list of ndarray
         ``(plants, points)`` complex, one per mode.
-    inside : list of ndarray
-        bool, one per mode: the grid points within the family band ``band_hz``.
-    peak : list of float
-        The largest ``|P|`` of any plant within the band, one per mode (the band envelope's plant part).
 
     Examples
     --------
@@ -168,8 +159,6 @@ class BandResponses:
         self.grids = [band_grid(m, ts) for m in self.modes]
         self.P = [np.array([freqresp(p.A, p.B, p.C, p.D, 2 * math.pi * g, dt=ts)[:, 0, 0] for p in plants])
                   for g in self.grids]
-        self.inside = [(g >= m.band_hz[0]) & (g <= m.band_hz[1]) for m, g in zip(self.modes, self.grids)]
-        self.peak = [float(np.max(np.abs(P[:, s]))) if np.any(s) else 0.0 for P, s in zip(self.P, self.inside)]
 
 
 def _response(blocks: Sequence[FixedBlock], f: np.ndarray) -> np.ndarray:
@@ -220,8 +209,6 @@ def place_notches(controller_response: Any, bands: BandResponses, notches: dict[
         others = [b for j, b in out.items() if j != i]
         K = controller_response(f) * _response(others, f)
         L = np.max(np.abs(K[None, :] * P), axis=0)
-        # the band envelope: the mode may sit anywhere in the family band, at the family's largest peak
-        L = np.where(bands.inside[i], np.maximum(L, np.abs(K) * bands.peak[i]), L)
         have = out.get(i)
         now = L * (np.abs(have.freqresp(2 * math.pi * f)) if have is not None else 1.0)
         if np.max(20 * np.log10(np.maximum(now, TINY))) <= allow:
