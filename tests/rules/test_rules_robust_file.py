@@ -44,11 +44,34 @@ def test_robust_rules_are_the_dvsc_that_runs(design):
     assert any("robust = true" in n for n in design["servo"]["notes"])
 
 
-def test_the_default_observer_form_is_the_one_the_simulator_runs(design):
-    # robust_design's default forms: the prediction observer (eq. 2.28); the servo simulation above ran it
-    assert design["rules"]["form"] == "prediction"
-    assert all(row["simulated_three_sigma"] is not None for row in design["servo"]["family"]["rows"]["DVSC"])
+def test_the_chosen_observer_form_is_simulated(design):
+    # both forms are in the default grid (eq. 2.28 prediction, eq. 3.23 current estimator); whichever the
+    # worst-member PES chose, the servo simulation ran that controller and agrees with its analytic PES
+    # (65536 steps of noise: a few % of sampling error on a 3-sigma estimate)
+    assert design["rules"]["form"] in ("prediction", "current")
+    for row in design["servo"]["family"]["rows"]["DVSC"]:
+        assert row["simulated_three_sigma"] == pytest.approx(row["three_sigma"], rel=0.05), row["member"]
 
 
 def test_integral_given_in_the_file_is_kept(design):
     assert design["rules"]["integral_action"] is False  # the file says integral = false: not searched
+
+
+def test_resonant_drive_robust_example_beats_the_pid_on_every_member(tmp_path):
+    """examples/resonant_drive_robust.toml (README "design rules"): the robust rules' DVSC is stable with the
+    floors on all 25 plants and its worst-member 3-sigma PES (servo evaluation, torque record included) is
+    below the PID + notch's. Measured 2026-12-16: DVSC 15.0 / 15.3 % (mean / worst) vs 22.0 / 22.3 %;
+    the margin of 7 points is far above the analytic PES's rounding (1e-9) and the choice's grid effects."""
+    ex = Path(__file__).resolve().parents[2] / "examples" / "resonant_drive_robust.toml"
+    out = tmp_path / "out"
+    assert run(["design", str(ex), "--out", str(out), "-q"]) == 0
+    d = json.loads((out / "design" / "design.json").read_text())
+    fam = d["servo"]["family"]
+    assert fam["n_stable"] == {"DVSC": 25, "PID+notch": 25}
+    rows = fam["rows"]["DVSC"]
+    assert all(r["gain_margin_db"] >= 6.0 and r["phase_margin_deg"] >= 30.0 and r["peak_sensitivity_db"] <= 6.0
+               for r in rows)
+    worst = {c: max(r["three_sigma"] for r in fam["rows"][c]) for c in ("DVSC", "PID+notch")}
+    assert worst["DVSC"] < worst["PID+notch"]
+    for r in rows:  # the simulated loop (nonlinear law, 65536 steps) agrees with the analytic PES
+        assert r["simulated_three_sigma"] == pytest.approx(r["three_sigma"], rel=0.05), r["member"]

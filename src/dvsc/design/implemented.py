@@ -408,6 +408,8 @@ def implemented_controller(
         raise InputError("give the observer gain H (with augmentation/form) or an observer object, not both or neither")
     if form not in ("prediction", "current"):
         raise InputError(f"form must be 'prediction' or 'current'; got {form!r}")
+    if observer is not None and getattr(observer, "form", "prediction") != "prediction":
+        raise InputError("observer is a current estimator (form='current'); give H= and form='current' instead")
     if observer is not None:
         Aa, Ba, Ca = (np.atleast_2d(np.asarray(getattr(observer, k), float)) for k in "ABC")
         Ba, Ca = Ba.reshape(-1, 1), Ca.reshape(1, -1)

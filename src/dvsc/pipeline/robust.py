@@ -44,11 +44,10 @@ choices only:
 6. the observer form (``forms``) in the grid: the prediction observer (eq. 2.28) or the current
    estimator of the same gain (eq. 3.23, ``x_hat = xi + M (y - C xi)``: the estimate uses the sample
    just read, about one sample less lag at crossover); the notches are sized per form (the current
-   form's direct feedthrough raises the controller's gain towards Nyquist). The default is the
-   prediction form only (:data:`DEFAULT_FORMS`): the simulator (``dvsc.pipeline.servo_sim``, so
-   ``dvsc design``'s servo simulation and ``dvsc simulate``) and the C export run the prediction observer
-   only and refuse a current estimator; ``forms=ROBUST_FORMS`` searches both (on the example drive the
-   current form wins by ~0.6-2.4 % of track of worst-member PES).
+   form's direct feedthrough raises the controller's gain towards Nyquist). By default both are in the
+   grid (:data:`DEFAULT_FORMS`) and the worst-member PES chooses; the simulator runs either form
+   (``dvsc.simulate.Observer(form="current", M=...)``); the C export writes the prediction form only.
+   On the example drive the current form wins by ~4 % of track of worst-member PES.
 
 The controller is the DVSC law of eq. 2.33 on the design model with the chosen observer form and its
 fixed blocks (:func:`dvsc.design.implemented.implemented_controller`, ``form=``,
@@ -96,8 +95,8 @@ ROBUST_Q_SCALES = (0.03, 0.06, 0.1, 0.2, 0.3)
 ROBUST_RHOS = (1e4, 1e8)
 #: Observer forms the grid can hold: prediction (eq. 2.28) and current estimator (eq. 3.23).
 ROBUST_FORMS = ("prediction", "current")
-#: The default: the prediction form, the one the simulator and the C export run (module docstring, 6).
-DEFAULT_FORMS = ("prediction",)
+#: The default: both forms, the worst member's PES choosing (module docstring, 6).
+DEFAULT_FORMS = ROBUST_FORMS
 #: Lightly damped modes above this x the full-model Kalman target's crossover leave the design model.
 CUTOFF_RATIO = 1.25
 #: Design models of the grid: the lowest this many lightly damped modes above the cutoff kept in the model.
@@ -379,8 +378,8 @@ def robust_design(plant: SampledPlant, disturbances: Any, *, members: Sequence[F
     alphas, q_scales, rhos : sequence of float
         The grid (:data:`ROBUST_ALPHAS`, :data:`ROBUST_Q_SCALES`, :data:`ROBUST_RHOS`).
     forms : sequence of {"prediction", "current"}
-        Observer forms of the grid (default :data:`DEFAULT_FORMS`, the prediction form that the simulator
-        and the C export run; :data:`ROBUST_FORMS` for both, the worst-member PES choosing).
+        Observer forms of the grid (default :data:`DEFAULT_FORMS`: both, the worst-member PES choosing;
+        ``("prediction",)`` for the form the C export writes).
     cutoff : float, optional
         rad/s (default :data:`CUTOFF_RATIO` x the full-model Kalman target's crossover).
     keep_modes : sequence of int

@@ -213,20 +213,17 @@ def sim_controller(controller: Any, *, linear: bool = False) -> tuple[Any, Any, 
     -------
     tuple
 
-    Raises
-    ------
-    InputError
-        A current-form observer (the simulator runs the prediction form) with the full law.
+    The observer runs in its own form: prediction (eq. 2.28) or current estimator (eqs. 3.22-3.23, gain
+    ``observer.M``).
     """
     if isinstance(controller, ImplementedController):
         k = controller
         if linear:
             A, B, C, D = k.y_to_u
             return None, LinearController(A, -B, C, -D, dt=k.ts, name=k.name), LoopStructure()
-        if k.observer.form != "prediction":
-            raise InputError("the simulator runs the prediction observer; this controller has a current estimator")
         o, law = k.observer, k.law
-        obs = Observer(o.A, o.B[:, 0], o.C[0], o.H, o.n_x, o.d_row, o.augmentation)
+        obs = Observer(o.A, o.B[:, 0], o.C[0], o.H, o.n_x, o.d_row, o.augmentation, o.form,
+                       None if o.form == "prediction" else o.M)
         ctl = DvscController(law.A, law.B[:, 0], law.G, law.K, law.phi, law.switching)
         st = LoopStructure(feedforward=k.feedforward, actuator_block=_chain(k.input_blocks, k.ts),
                            sensor_block=_chain(k.output_blocks, k.ts),

@@ -13,6 +13,8 @@ conventions of :mod:`dvsc.simulate.closed_loop`)::
     u   = actuator_block(u_law)   applied plant input
     x(k+1) = A x + B (u + d)      or, with rate N sub-samples: A x + B u + sum_j B_j d_j
     xi(k+1) = (Ao - Ho Co) xi + Bo u_obs + Ho y_meas                      (eq. 2.28)
+    current form (eqs. 3.22-3.23): x_est = xi + Mo (y_meas - Co xi) replaces xi in x_hat, d_hat,
+          and xi(k+1) = Ao x_est + Bo u_obs  (rows over xi and the innovation, computed first)
     x_d(k+1) = A_ref x_d + B_ref r
     pes = r - m,  pes_true = r - p,  s = G (x_d - x)
 """
@@ -126,6 +128,7 @@ class _Assembly:
         self.parts, self.d, self.o, self.v, self.r_plan, self.xd_given, self.rate = parts, d, o, v, r_plan, xd_given, rate
         self.P, self.ctl, self.obs, self.st = parts.plant, parts.controller, parts.observer, parts.structure
         self.dvsc = parts.dvsc
+        self.current = self.dvsc and self.obs.form == "current"  # the program's rows (hence its kernel) differ
         self.generator = self.dvsc and self.st.kind == "tracking" and self.st.reference is not None and not xd_given
         self.nm = self.ctl.n if self.dvsc else 0
         self.true_s = self.dvsc and self.P.n == self.nm
@@ -218,18 +221,27 @@ class _Assembly:
             return {b.col("is", f"xd[{j}]"): float(G[j]) for j in range(self.nm) if G[j] != 0}
         return {}
 
+    def est(self, coef: np.ndarray) -> dict:
+        """``coef @ x_est`` as a row: ``coef @ xi`` (prediction), ``coef @ xi + (coef @ M) innov`` (current)."""
+        row = self.b.states_row("xi", coef)
+        if not self.current:
+            return row
+        return _add(row, term(self.S("innov"), float(coef @ self.obs.M)))
+
     def dvsc_law(self) -> None:
-        """Eq. (2.33) with the observer's estimate (eq. 2.28) and the feedforward of d_hat."""
+        """Eq. (2.33) with the observer's estimate (eq. 2.28, or eq. 3.23) and the feedforward of d_hat."""
         b, S, st, ctl, obs, nm = self.b, self.S, self.st, self.ctl, self.obs, self.nm
         G, phi, GB = ctl.G, ctl.phi, ctl.GB
 
         def xh(coef):
-            return b.states_row("xi", np.concatenate([coef, np.zeros(obs.m - nm)]))
+            return self.est(np.concatenate([coef, np.zeros(obs.m - nm)]))
 
         if st.kind == "error":
             b.scalar("y_meas", term(S("mf")), term(S("r"), -1.0))
         else:
             b.scalar("y_meas", term(S("mf")))
+        if self.current:  # the current estimate needs the innovation before the law
+            b.scalar("innov", term(S("y_meas")), b.states_row("xi", -obs.C))
         Gxd = self._gxd()
         b.scalar("s_hat", Gxd, xh(-G))
         b.scalar("q", scaled(Gxd, 1.0 / phi), xh(-G / phi))
@@ -243,8 +255,8 @@ class _Assembly:
         else:
             a2 = {}
         b.scalar("u_c", xh(ctl.G_IA / GB), a2, term(S("sw"), ctl.K / GB))
-        b.scalar("d_hat", b.states_row("xi", obs.d_row))
-        ff = b.states_row("xi", -obs.d_row) if st.feedforward else {}
+        b.scalar("d_hat", self.est(obs.d_row))
+        ff = self.est(-obs.d_row) if st.feedforward else {}
         b.scalar("u_law", term(S("u_c")), ff)
 
     def linear_law(self) -> None:
@@ -276,7 +288,7 @@ class _Assembly:
         b, S = self.b, self.S
         if self.true_s:
             b.scalar("s", self._gxd(), term(S("gx"), -1.0))
-        if self.dvsc:
+        if self.dvsc and not self.current:
             b.scalar("innov", term(S("y_meas")), b.states_row("xi", -self.obs.C))
         b.scalar("pes", term(S("r")), term(S("m"), -1.0))
         b.scalar("pes_true", term(S("r")), term(S("p"), -1.0))
@@ -289,8 +301,11 @@ class _Assembly:
             # innovation form, xi(k+1) = A xi + B u + H (y_meas - C xi): the same as (A - H C) xi + B u + H y_meas
             # (eq. 2.28) without the dense H C, which costs a sparse modal model most of its terms
             u_obs = S("u") if st.observer_input == "applied" else S("u_law")
-            b.state_rows("xi", [_add(b.states_row("xi", obs.A[i]), term(u_obs, obs.B[i]),
-                                     term(S("innov"), obs.H[i])) for i in range(obs.m)])
+            if self.current:  # xi(k+1) = A x_est + B u_obs (eq. 3.22)
+                b.state_rows("xi", [_add(self.est(obs.A[i]), term(u_obs, obs.B[i])) for i in range(obs.m)])
+            else:
+                b.state_rows("xi", [_add(b.states_row("xi", obs.A[i]), term(u_obs, obs.B[i]),
+                                         term(S("innov"), obs.H[i])) for i in range(obs.m)])
             if self.generator:
                 A_ref, B_ref = st.reference.A_ref, st.reference.B_ref
                 b.state_rows("xd", [_add(b.states_row("xd", A_ref[i]), term(S("r"), B_ref[i]))

@@ -15,6 +15,8 @@ Per controller step ``k`` (time ``k ts``), in this order::
       u_c     = (G (I - A) x_hat + G (x_d(k+1) - x_d(k)) + K sat(S_hat / phi)) / (G B)
       u_law   = u_c - d_hat (feedforward) or u_c
       xi(k+1) = (Ao - Ho Co) xi + Bo u_obs + Ho y_meas,  u_obs = u (default) or u_law
+      current-form observer (eqs. 3.22-3.23): x_est = xi + Mo (y_meas - Co xi) replaces xi in
+                x_hat and d_hat, and xi(k+1) = Ao x_est + Bo u_obs (xi, recorded, is the prediction)
       x_d(k+1)= A_ref x_d + B_ref r               (reference model, listings A.1 / C.2)
     linear controller:  e = r - m_f;  z(k+1) = Ak z + Bk e;  u_law = Ck z + Dk e  (y_meas = m_f)
     u(k)      = actuator_block(u_law)(k)       applied plant input (identity without a block)

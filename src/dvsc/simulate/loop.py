@@ -256,11 +256,13 @@ _DT_REL = 1e-12
 
 @dataclass(frozen=True)
 class Observer:
-    """Prediction observer on the plant or an augmented model (eqs. 2.26-2.32).
+    """Prediction (eq. 2.28) or current (eqs. 3.22-3.23) observer on the plant or an augmented model.
 
-    ``xi(k+1) = A xi + B u + H (y - C xi)``; ``x_hat = xi[:n_x]``;
-    ``d_hat = d_row @ xi``. Build one with :meth:`plant`, :meth:`bias` or
-    :meth:`disturbance_state`, or directly from augmented matrices.
+    Prediction: ``xi(k+1) = A xi + B u + H (y - C xi)``, ``x_est = xi``. Current:
+    ``x_est = xi + M (y - C xi)``, ``xi(k+1) = A x_est + B u`` (``xi`` the predicted
+    estimate; the law uses ``x_est``). ``x_hat = x_est[:n_x]``, ``d_hat = d_row @ x_est``.
+    Build one with :meth:`plant`, :meth:`bias` or :meth:`disturbance_state` (then
+    ``dataclasses.replace(o, form="current", M=M)`` with ``H = A M``), or from matrices.
 
     Parameters
     ----------
@@ -272,6 +274,9 @@ class Observer:
         ``d_hat = d_row @ xi`` (zeros: no disturbance estimate).
     kind : str
         A label (``"plant"``, ``"bias"``, ``"disturbance_state"``, ``"custom"``).
+    form : {"prediction", "current"}
+    M : array_like, optional
+        Current-estimator gain (``form="current"`` only; ``H`` must then be ``A M``).
 
     Raises
     ------
@@ -291,6 +296,8 @@ class Observer:
     n_x: int
     d_row: np.ndarray
     kind: str = "custom"
+    form: Literal["prediction", "current"] = "prediction"
+    M: Any = None
 
     def __post_init__(self):
         A = as_matrix(self.A, "observer A", square=True)
@@ -304,6 +311,13 @@ class Observer:
         if n_x > m:
             raise InputError(f"observer n_x must be an int in 1..{m}; got {n_x}")
         object.__setattr__(self, "n_x", n_x)
+        if self.form not in ("prediction", "current") or (self.M is None) != (self.form == "prediction"):
+            raise InputError(f"observer form must be 'prediction' (no M) or 'current' (with M); got {self.form!r}")
+        if self.M is not None:
+            M = _col(self.M, "observer M", m)
+            if np.any(np.abs(self.H - A @ M) > 1e-12 * (np.abs(A) @ np.abs(M))):  # the prediction gain of eq. 3.23
+                raise InputError("a current-form observer's H must be A M")
+            object.__setattr__(self, "M", M)
 
     @property
     def m(self) -> int:
@@ -390,7 +404,8 @@ class Observer:
     def to_dict(self) -> dict:
         """JSON-ready matrices."""
         return {"A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(), "H": self.H.tolist(),
-                "n_x": self.n_x, "d_row": self.d_row.tolist(), "kind": self.kind}
+                "n_x": self.n_x, "d_row": self.d_row.tolist(), "kind": self.kind,
+                **({} if self.M is None else {"form": self.form, "M": self.M.tolist()})}
 
 
 @dataclass(frozen=True)

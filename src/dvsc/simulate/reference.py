@@ -1,7 +1,7 @@
 """The numpy reference loop: the specification the compiled kernels are tested against.
 
-Written from the block diagram (Figure 2.8, eqs. 2.28 and 2.33, and the
-extensions documented in :mod:`dvsc.simulate.closed_loop`) with the plain
+Written from the block diagram (Figure 2.8, eqs. 2.28 and 2.33; the current
+estimator of eqs. 3.22-3.23; and the extensions documented in :mod:`dvsc.simulate.closed_loop`) with the plain
 formulas, independently of :mod:`dvsc.simulate.assemble`: the kernels run
 the folded :class:`~dvsc.simulate.program.Program`, this loop the textbook
 step. A multirate plant is advanced here by ``rate`` steps of its fast
@@ -78,6 +78,7 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
         nx = obs.n_x
         same = n == ctl.n
         Aoh = obs.A_obs
+        cur = obs.form == "current"
     for k in range(N):
         y = float(P.C @ x)
         p = y + sig.o[k]
@@ -86,7 +87,8 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
         r = sig.r[k]
         if dvsc:
             ym = mf - r if st.kind == "error" else mf
-            xh = c[:nx]
+            xe = c + obs.M * (ym - float(obs.C @ c)) if cur else c  # eq. 3.23: the current estimate
+            xh = xe[:nx]
             s_hat = float(ctl.G @ (xd[k] - xh))
             q = s_hat * (1.0 / ctl.phi)
             if ctl.switching == "sgn":
@@ -94,7 +96,7 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
             else:
                 sw = 1.0 if q > 1.0 else (-1.0 if q < -1.0 else q)
             uc = (float(ctl.G_IA @ xh) + float(ctl.G @ (xd[k + 1] - xd[k])) + ctl.K * sw) * (1.0 / ctl.GB)
-            dh = float(obs.d_row @ c)
+            dh = float(obs.d_row @ xe)
             ul = uc - dh if st.feedforward else uc
             out["d_hat"][k], out["s_hat"][k] = dh, s_hat
             out["s"][k] = float(ctl.G @ (xd[k] - x)) if same else np.nan
@@ -121,7 +123,7 @@ def reference_loop(parts: LoopParts, sig: ReferenceSignals, x0: np.ndarray, c0: 
             x = P.A @ x + P.B * (u + dk)
         if dvsc:
             u_obs = u if st.observer_input == "applied" else ul
-            c = Aoh @ c + obs.B * u_obs + obs.H * ym
+            c = obs.A @ xe + obs.B * u_obs if cur else Aoh @ c + obs.B * u_obs + obs.H * ym  # eq. 3.22 / 2.28
         elif ctl.order:
             c = ctl.A @ c + ctl.B[:, 0] * e
         if flush > 0:

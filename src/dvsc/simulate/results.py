@@ -173,7 +173,7 @@ class SimulationResult(Result):
 
     @property
     def x_hat(self) -> np.ndarray:
-        """Observer estimate of the plant states (``xi[:, :n_x]``)."""
+        """Observer estimate of the plant states (``xi[:, :n_x]``; a current-form observer's prediction)."""
         return _need(self.xi, "xi")[:, : self.n_x]
 
     @property
