@@ -9,12 +9,15 @@ calls it (signals and signs as :mod:`dvsc.design.implemented`)::
 
     y          measured position relative to the target (the PES the sensor gives), output units
     y_c        = output blocks (y)                       (y_c = y without output blocks)
-    x_hat      = xi[0 .. n_x-1],  d_hat = d_row . xi     (prediction observer, eqs. 2.25-2.32)
+    x_est      = xi (prediction observer, eq. 2.28)  or  xi + M (y_c - C_a . xi) (current estimator, eq. 3.23)
+    x_hat      = x_est[0 .. n_x-1],  d_hat = d_row . x_est                           (eqs. 2.25-2.32)
     S          = -G . x_hat                              (sliding variable, x_d = 0: track following)
     u_c        = (G (I - A) . x_hat + K sw) / (G B),  sw = sat(S / phi) or sgn(S)     (eq. 2.33)
     u_law      = u_c - d_hat (feedforward) or u_c
     u          = input blocks (u_law)                    -> the plant input, returned
-    xi        <- A_a xi + B_a u_o + H (y_c - C_a . xi),  u_o = u (observer fed the plant input) or u_law
+    xi        <- A_a xi + B_a u_o + H (y_c - C_a . xi)   (prediction, eq. 2.28)
+               or A_a x_est + B_a u_o                    (current, eq. 3.22)
+               u_o = u (observer fed the plant input) or u_law
 
 The state struct holds the observer state and the blocks' states; every
 new state is computed from the old ones before any is stored, so the step
@@ -102,6 +105,32 @@ def _blocks(blocks: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     return series_matrices(*((b.A, b.B, b.C, b.D) for b in blocks))
 
 
+#: The header's comment on the observer state, per form (prediction: the text of every earlier export).
+_XI_NOTE = {False: "observer state: [x_hat (n_x); disturbance states]",
+            True: "current estimator's predicted state xi (x_est = xi + M (y_c - C xi), eq. 3.23)"}
+
+
+#: The current estimate (eq. 3.23), before the law: the innovation of the predicted state xi.
+_CURRENT_ESTIMATE = ("    /* current estimate (eq. 3.23): x_est = xi + M_OBS (y_c - C_OBS . xi) */", "    innov = y_c;",
+                     "    for (i = 0; i < NA; ++i) innov -= C_OBS[i] * st->xi[i];",
+                     "    for (i = 0; i < NA; ++i) x_est[i] = st->xi[i] + M_OBS[i] * innov;")
+
+
+def _update_prediction(uo: str) -> tuple:
+    """xi_new = A xi + B u_o + H (y_c - C xi) (eq. 2.28)."""
+    return ("    /* observer update (prediction form, eq. 2.28) */", "    innov = y_c;",
+            "    for (i = 0; i < NA; ++i) innov -= C_OBS[i] * st->xi[i];",
+            "    for (i = 0; i < NA; ++i) {", f"        acc = B_OBS[i] * {uo} + H_OBS[i] * innov;",
+            "        for (j = 0; j < NA; ++j) acc += A_OBS[i][j] * st->xi[j];", "        xi_new[i] = acc;", "    }")
+
+
+def _update_current(uo: str) -> tuple:
+    """xi_new = A x_est + B u_o (eq. 3.22)."""
+    return ("    /* observer update (current form, eq. 3.22): xi_new = A_OBS x_est + B_OBS u_o */",
+            "    for (i = 0; i < NA; ++i) {", f"        acc = B_OBS[i] * {uo};",
+            "        for (j = 0; j < NA; ++j) acc += A_OBS[i][j] * x_est[j];", "        xi_new[i] = acc;", "    }")
+
+
 def _ident(prefix: str) -> str:
     if not prefix or not (prefix[0].isalpha() or prefix[0] == "_") or not all(c.isalnum() or c == "_" for c in prefix):
         raise InputError(f"prefix must be a C identifier (letters, digits, _; not starting with a digit); got {prefix!r}")
@@ -114,7 +143,8 @@ def c_code(controller: ImplementedController, *, prefix: str = "dvsc", name: str
     Parameters
     ----------
     controller : ImplementedController
-        The DVSC controller as implemented (prediction observer; regulation or reference ``"error"``).
+        The DVSC controller as implemented (prediction or current-estimator observer; regulation or
+        reference ``"error"``).
     prefix : str
         A C identifier for the functions, types and macros.
     name : str
@@ -127,7 +157,7 @@ def c_code(controller: ImplementedController, *, prefix: str = "dvsc", name: str
     Raises
     ------
     InputError
-        Not an ImplementedController, a current-form observer, a reference model (``x_d`` generator),
+        Not an ImplementedController, an unknown observer form, a reference model (``x_d`` generator),
         a non-finite number, a bad prefix.
 
     Examples
@@ -141,9 +171,10 @@ def c_code(controller: ImplementedController, *, prefix: str = "dvsc", name: str
     p = _ident(prefix)
     P = p.upper()
     k, law, o = controller, controller.law, controller.observer
-    if o.form != "prediction":
-        raise InputError("the C export implements the prediction observer (eq. 2.28); this controller has a current "
-                         "estimator")
+    if o.form not in ("prediction", "current"):
+        raise InputError(f"the C export implements the prediction (eq. 2.28) and current (eq. 3.23) observer forms; "
+                         f"this controller's is {o.form!r}")
+    cur = o.form == "current"
     if k.reference == "model":
         raise InputError("the C export implements track following (x_d = 0); this controller has a reference model")
     n, m = o.n_x, o.A.shape[0]
@@ -154,6 +185,7 @@ def c_code(controller: ImplementedController, *, prefix: str = "dvsc", name: str
     G_IA = G - G @ law.A
     uo = "u" if k.observer_input == "plant" else "u_law"
     what = f" for {name}" if name else ""
+    xe = "x_est" if cur else "st->xi"
     conv = k.conventions
     header = f"""/* {p}.h: one control step of the DVSC law as implemented{what}.
  * Generated by dvsc (dvsc.export.c); dependency-free C99, double precision.
@@ -177,7 +209,7 @@ def c_code(controller: ImplementedController, *, prefix: str = "dvsc", name: str
 #define {P}_N_OUTPUT_BLOCK {ny}
 
 typedef struct {{
-    double xi[{max(m, 1)}];       /* observer state: [x_hat (n_x); disturbance states] */
+    double xi[{max(m, 1)}];       /* {_XI_NOTE[cur]} */
     double zu[{max(nu, 1)}];       /* input-block states (unused when {P}_N_INPUT_BLOCK is 0) */
     double zy[{max(ny, 1)}];       /* output-block states (unused when {P}_N_OUTPUT_BLOCK is 0) */
 }} {p}_state;
@@ -199,7 +231,8 @@ double {p}_step({p}_state *st, double y, {p}_outputs *out);
           else "sw = (s > 0.0) ? 1.0 : ((s < 0.0) ? -1.0 : 0.0);")
     lines = [f"/* {p}.c: generated by dvsc (dvsc.export.c){what}; see {p}.h. */", f'#include "{p}.h"', "",
              f"#define NX {n}", f"#define NA {m}", f"#define NU {nu}", f"#define NY {ny}", "",
-             _mat("A_OBS", o.A), _vec("B_OBS", o.B), _vec("C_OBS", o.C), _vec("H_OBS", o.H), _vec("D_ROW", o.d_row),
+             _mat("A_OBS", o.A), _vec("B_OBS", o.B), _vec("C_OBS", o.C),
+             _vec("M_OBS", o.M) if cur else _vec("H_OBS", o.H), _vec("D_ROW", o.d_row),
              _vec("G_IA", G_IA), _vec("G_ROW", G),
              f"static const double K_GAIN = {_f(law.K)};", f"static const double PHI = {_f(law.phi)};",
              f"static const double INV_PHI = {_f(1.0 / law.phi)};", f"static const double INV_GB = {_f(1.0 / law.GB)};",
@@ -212,15 +245,17 @@ double {p}_step({p}_state *st, double y, {p}_outputs *out);
              f"double {p}_step({p}_state *st, double y, {p}_outputs *out)", "{",
              "    int i, j;", "    double y_c, s, q, sw, u_c, u_law, u, d_hat, g_ia, innov, acc;",
              f"    double xi_new[{max(m, 1)}], zu_new[{max(nu, 1)}], zy_new[{max(ny, 1)}];",
+             *([f"    double x_est[{max(m, 1)}];"] if cur else []),
              "    (void)PHI;", "    (void)G_ROW;",
              "    /* output blocks: y_c = C_Y zy + D_Y y */", "    y_c = D_Y * y;",
              "    for (i = 0; i < NY; ++i) y_c += C_Y[i] * st->zy[i];",
              "    for (i = 0; i < NY; ++i) {", "        acc = B_Y[i] * y;",
              "        for (j = 0; j < NY; ++j) acc += A_Y[i][j] * st->zy[j];", "        zy_new[i] = acc;", "    }",
-             "    /* sliding variable and law (eq. 2.33), x_hat = xi[0 .. NX-1] */",
+             *(_CURRENT_ESTIMATE if cur else ()),
+             f"    /* sliding variable and law (eq. 2.33), x_hat = {'x_est' if cur else 'xi'}[0 .. NX-1] */",
              "    s = 0.0; g_ia = 0.0; d_hat = 0.0;",
-             "    for (i = 0; i < NX; ++i) { s -= G_ROW[i] * st->xi[i]; g_ia += G_IA[i] * st->xi[i]; }",
-             "    for (i = 0; i < NA; ++i) d_hat += D_ROW[i] * st->xi[i];",
+             f"    for (i = 0; i < NX; ++i) {{ s -= G_ROW[i] * {xe}[i]; g_ia += G_IA[i] * {xe}[i]; }}",
+             f"    for (i = 0; i < NA; ++i) d_hat += D_ROW[i] * {xe}[i];",
              "    q = s * INV_PHI;", f"    {sw}",
              "    u_c = (g_ia + K_GAIN * sw) * INV_GB;",
              f"    u_law = {'u_c - d_hat' if k.feedforward else 'u_c'};",
@@ -228,10 +263,7 @@ double {p}_step({p}_state *st, double y, {p}_outputs *out);
              "    for (i = 0; i < NU; ++i) u += C_U[i] * st->zu[i];",
              "    for (i = 0; i < NU; ++i) {", "        acc = B_U[i] * u_law;",
              "        for (j = 0; j < NU; ++j) acc += A_U[i][j] * st->zu[j];", "        zu_new[i] = acc;", "    }",
-             "    /* observer update (prediction form, eq. 2.28) */", "    innov = y_c;",
-             "    for (i = 0; i < NA; ++i) innov -= C_OBS[i] * st->xi[i];",
-             "    for (i = 0; i < NA; ++i) {", f"        acc = B_OBS[i] * {uo} + H_OBS[i] * innov;",
-             "        for (j = 0; j < NA; ++j) acc += A_OBS[i][j] * st->xi[j];", "        xi_new[i] = acc;", "    }",
+             *(_update_current(uo) if cur else _update_prediction(uo)),
              "    for (i = 0; i < NA; ++i) st->xi[i] = xi_new[i];",
              "    for (i = 0; i < NU; ++i) st->zu[i] = zu_new[i];",
              "    for (i = 0; i < NY; ++i) st->zy[i] = zy_new[i];",

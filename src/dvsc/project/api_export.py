@@ -8,6 +8,16 @@ crash-safely to ``DIR/export/`` (:func:`dvsc._fs.replace_dir`):
 ``<prefix>.h``, ``<prefix>.c`` (:mod:`dvsc.export.c`) and
 ``controller.json`` (the same controller's matrices and law parameters,
 :func:`dvsc.pipeline.servo.controller_export`).
+
+A file with ``[rules]`` exports the controller ``dvsc design`` scores and
+recommends for it instead, built as :func:`dvsc.project.servo_run.servo_design`
+builds it: :func:`dvsc.project.rules_run.rules_design` (on the file's
+``[family]`` members, as ``dvsc design`` without ``--no-family``), then the
+plain rules design as implemented, or with ``[rules] robust = true`` the
+robust design's controller (reduced design model, automatic notches, possibly
+the current estimator of eq. 3.23). The design cache holds no rules design,
+so it is computed (about a minute for a robust example); ``controller.json``
+says which design was exported (``"design"``).
 """
 
 from __future__ import annotations
@@ -20,10 +30,13 @@ from .._fs import check_out_dir, dump_json
 from .._result import Result
 from ..errors import InputError
 
-__all__ = ["ExportResult", "export_file", "FORMATS"]
+__all__ = ["ExportResult", "export_file", "FORMATS", "RULES", "ROBUST_RULES"]
 
 #: Export formats.
 FORMATS = ("c",)
+#: ``controller.json``'s ``"design"`` of a file with ``[rules]`` (``robust = false`` / ``true``).
+RULES = "[rules] (issue 11)"
+ROBUST_RULES = "[rules] robust = true (reduced design model, automatic notches)"
 
 
 @dataclass(frozen=True, repr=False)
@@ -41,6 +54,9 @@ class ExportResult(Result):
         (not in ``to_dict()``)
     design_source : str
         ``computed`` or the cache it was read from.
+    design : str
+        Empty for the file's ``[dvsc]`` / ``[hyperplane]`` / ``[observer]`` design, else
+        :data:`RULES` or :data:`ROBUST_RULES`.
 
     Examples
     --------
@@ -53,10 +69,12 @@ class ExportResult(Result):
     files: tuple
     controller: Any = field(repr=False, metadata={"json": False})
     design_source: str = "computed"
+    design: str = ""
 
     def summary(self) -> str:
         """One line: what was written."""
-        return (f"{self.file}: exported the DVSC controller as {self.format} ({self.design_source} design): "
+        of = f" of {self.design}" if self.design else ""
+        return (f"{self.file}: exported the DVSC controller{of} as {self.format} ({self.design_source} design): "
                 f"{', '.join(self.files)}")
 
 
@@ -74,7 +92,7 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
     prefix : str
         C identifier of the generated functions and types.
     design : str or Path, optional
-        A ``design.json`` of this file (its design is reused).
+        A ``design.json`` of this file (its design is reused; with ``[rules]`` only checked to match the file).
     progress : callable, optional
 
     Returns
@@ -114,22 +132,58 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
 
     say = progress or (lambda s: None)
     chk, key = api._check(path)
-    target, rho, G, _, source = api._reuse(chk, key, out=out, design=design, say=say, hyperplane=True)
-    observer = api._observer(chk, target)
     spec = chk.spec
-    k = dvsc_controller(chk.plant, G, chk.parameters, observer, feedforward=spec.observer.feedforward,
-                        switching=spec.dvsc.switching, setup=chk.servo or ServoSetup(), name="DVSC")
+    which = ""
+    if spec.rules is not None:  # THE DVSC design of the file is the rules' one (as dvsc design scores it)
+        if design is not None:  # it holds no rules design, but a design.json of another file is still an error
+            from . import cache
+
+            cache.load(key, design=design, file=spec.path, need_hyperplane=False)
+        k, rho, which = _rules_controller(chk, say)
+        source = "computed"
+    else:
+        target, rho, G, _, source = api._reuse(chk, key, out=out, design=design, say=say, hyperplane=True)
+        observer = api._observer(chk, target)
+        k = dvsc_controller(chk.plant, G, chk.parameters, observer, feedforward=spec.observer.feedforward,
+                            switching=spec.dvsc.switching, setup=chk.servo or ServoSetup(), name="DVSC")
     from ..export.c import c_code
     from .output import _publish
 
-    code = c_code(k, prefix=prefix, name=f"{spec.name} ({spec.path})")
+    code = c_code(k, prefix=prefix, name=f"{spec.name} ({spec.path})" + (f", design of {which}" if which else ""))
     names = [f"{prefix}.h", f"{prefix}.c", "controller.json"]
+    doc = {"file": spec.path, "rho": rho, "controller": controller_export(k)}
+    if which:  # files without [rules]: controller.json as before
+        doc["design"] = which
 
     def build(d: Path) -> None:
         (d / names[0]).write_text(code.header, encoding="utf-8")
         (d / names[1]).write_text(code.source, encoding="utf-8")
-        (d / names[2]).write_text(dump_json({"file": spec.path, "rho": rho, "controller": controller_export(k)}),
-                                  encoding="utf-8")
+        (d / names[2]).write_text(dump_json(doc), encoding="utf-8")
 
     folder = _publish(out, "export", build, spec.name)
-    return ExportResult(spec.path, format, tuple(str(folder / n) for n in names), k, source)
+    return ExportResult(spec.path, format, tuple(str(folder / n) for n in names), k, source, which)
+
+
+def _rules_controller(chk: Any, say: Any) -> tuple[Any, float, str]:
+    """``(controller, rho, design)`` of a ``[rules]`` file: the DVSC controller that ``dvsc design`` runs.
+
+    The same construction as :func:`dvsc.project.servo_run.servo_design` (``rules`` given), on the family
+    members ``dvsc design`` uses by default.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from ..pipeline import servo as SV
+    from .build import family_members
+    from .rules_run import rules_design
+
+    spec = chk.spec
+    members = family_members(spec) if spec.family is not None else []
+    say("the file has [rules]: exporting the rules' design (the design cache holds no rules design)")
+    rules = rules_design(chk, members, say)
+    if hasattr(rules, "removed"):  # robust rules: designed on a reduced model, with notches (servo_design)
+        return dataclasses.replace(rules.controller, name="DVSC"), rules.rho, ROBUST_RULES
+    k = SV.dvsc_controller(chk.plant, rules.G, rules.parameters, rules.observer, feedforward=bool(np.any(
+        rules.observer.observer.d_row != 0)), switching=spec.dvsc.switching, setup=chk.servo, name="DVSC")
+    return k, rules.rho, RULES
