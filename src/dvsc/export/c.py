@@ -298,7 +298,11 @@ def write_c(controller: ImplementedController, out_dir: str | Path, *, prefix: s
     >>> [p.name for p in write_c(implemented_example(), tempfile.mkdtemp())]
     ['dvsc.h', 'dvsc.c']
     """
-    code = c_code(controller, prefix=prefix, name=name)
+    return _write(c_code(controller, prefix=prefix, name=name), out_dir)
+
+
+def _write(code: CCode, out_dir: str | Path) -> list[Path]:
+    """``<prefix>.h`` and ``<prefix>.c`` of a generated ``code`` (a CCode or DualCCode: header, source, prefix)."""
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
     h, c = d / f"{code.prefix}.h", d / f"{code.prefix}.c"

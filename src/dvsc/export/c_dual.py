@@ -45,7 +45,7 @@ import numpy as np
 from .._result import Result
 from ..design.multi_implemented import AntiWindup, MultiImplementedController, anti_windup as _anti_windup
 from ..errors import InputError
-from .c import _blocks, _f, _ident, _mat, _vec
+from .c import _blocks, _f, _ident, _mat, _vec, _write
 
 __all__ = ["DualCCode", "multi_c_code", "write_multi_c", "multi_controller_export", "multi_example"]
 
@@ -439,10 +439,4 @@ def write_multi_c(controller: MultiImplementedController, out_dir: str | Path,
     >>> [p.name for p in write_multi_c(multi_example(), tempfile.mkdtemp(), prefix="ds")]
     ['ds.h', 'ds.c']
     """
-    code = multi_c_code(controller, blocks, **kw)
-    d = Path(out_dir)
-    d.mkdir(parents=True, exist_ok=True)
-    h, c = d / f"{code.prefix}.h", d / f"{code.prefix}.c"
-    h.write_text(code.header, encoding="utf-8")
-    c.write_text(code.source, encoding="utf-8")
-    return [h, c]
+    return _write(multi_c_code(controller, blocks, **kw), out_dir)

@@ -386,10 +386,6 @@ def dual_stage_plant(vcm: Actuator, pzt: Actuator, *, ts: float, stroke: float |
     return DualStagePlant(A, B, C, np.zeros((2, 2)), ts, vcm, pzt, nv, npz, st, tp, str(output_unit), tuple(names))
 
 
-def _mode_list(rows: Sequence[tuple[float, float, float]]) -> tuple:
-    return tuple((g, f, z) for g, f, z in rows)
-
-
 def example_vcm(**changes: Any) -> Actuator:
     """The example's voice-coil motor: rigid body (1e9 um/s^2/A) and six flexible modes, 0.4-sample delay.
 
@@ -413,8 +409,8 @@ def example_vcm(**changes: Any) -> Actuator:
     >>> len(v.modes), v.input_unit, v.input_delay
     (7, 'A', 0.4)
     """
-    modes = _mode_list([(1.0e9, 0.0, 0.0), (2.5e8, 2900.0, 0.02), (-1.5e8, 5200.0, 0.015), (2.0e8, 7400.0, 0.02),
-                        (1.0e8, 10500.0, 0.01), (-0.8e8, 13800.0, 0.015), (0.6e8, 16500.0, 0.01)])
+    modes = ((1.0e9, 0.0, 0.0), (2.5e8, 2900.0, 0.02), (-1.5e8, 5200.0, 0.015), (2.0e8, 7400.0, 0.02),
+             (1.0e8, 10500.0, 0.01), (-0.8e8, 13800.0, 0.015), (0.6e8, 16500.0, 0.01))
     return replace(Actuator("vcm", modes, input_delay=0.4, input_unit="A"), **changes)
 
 

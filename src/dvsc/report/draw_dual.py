@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from .._format import num, percent, quantity
+from ._panels import figure_axes, pes_panels
 
 __all__ = ["plot_dual_pes", "plot_dual_sensitivity", "plot_dual_stroke", "plot_dual_family", "plot_dual_sweep",
            "plot_dual_design", "plot_dual_simulation", "DUAL_COLORS", "DUAL_FIGURES"]
@@ -44,13 +45,7 @@ HIST_BINS = 60
 GREY, RED = "0.35", "#cc0000"
 
 
-def _axes(ax: Any, nrows: int = 1, figsize: tuple[float, float] = (7.0, 4.5)) -> Any:
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt  # ~0.3 s to import: only when something is drawn
-
-    _, new = plt.subplots(nrows, 1, figsize=figsize, squeeze=True, layout="constrained")
-    return new
+_axes = figure_axes
 
 
 def _db(x: Any) -> np.ndarray:
@@ -96,27 +91,13 @@ def plot_dual_pes(design: Any, ax: Any = None) -> Any:
     """
     axes = _axes(ax, nrows=2, figsize=(7.5, 6.5))
     k, unit = _scale(design)
-    top = 0.0
-    for i, c in enumerate(_names(design)):
-        a, col = design.nominal[c], DUAL_COLORS[i % len(DUAL_COLORS)]
-        pa = a.pes
-        if not a.stable or pa is None or np.size(pa.freq_hz) == 0:
-            continue
-        f = np.maximum(pa.freq_hz, pa.freq_hz[1] if pa.freq_hz.size > 1 else 1.0)
-        axes[0].loglog(f, np.maximum(pa.psd * k ** 2, 1e-300), color=col, linewidth=1.0, label=c)
-        top = max(top, float(np.max(pa.psd)) * k ** 2)
-        axes[1].semilogx(f, pa.cumulative_three_sigma * k, color=col, linewidth=1.4,
-                         label=f"{c}: {num(pa.cumulative_three_sigma[-1] * k)} {unit}")
-    if top > 0:
-        axes[0].set_ylim(top * 1e-8, top * 10)
-    axes[0].set_ylabel(f"PES PSD ({unit})^2/Hz")
+    curves = [(c, DUAL_COLORS[i % len(DUAL_COLORS)], design.nominal[c].pes) for i, c in enumerate(_names(design))
+              if design.nominal[c].stable and design.nominal[c].pes is not None
+              and np.size(design.nominal[c].pes.freq_hz) > 0]
+    pes_panels(axes, curves, k, unit, floor=1e-8)
     axes[1].set_ylabel(f"cumulative 3-sigma PES ({unit})")
-    axes[1].set_xlabel("Frequency (Hz)")
     axes[0].set_title("Dual stage, nominal plant: PES spectrum (random part) and cumulative 3-sigma (RRO included)",
                       fontsize=9)
-    for a in axes:
-        a.grid(True, which="both", linewidth=0.3, alpha=0.6)
-        a.legend(fontsize=7)
     return axes[0].figure
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from .._format import db, num, quantity
 from ..lti.freqresp import sigma
+from ._panels import figure_axes
 from .primitives import sigma_plot, sliding_plot, time_plot
 
 __all__ = [
@@ -33,12 +34,7 @@ PLANT_POINTS = 600
 
 
 def _axes(ax: Any, nrows: int = 1, figsize: tuple[float, float] = (7.0, 4.5)) -> Any:
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt  # ~0.3 s to import: only when something is drawn
-
-    _, new = plt.subplots(nrows, 1, figsize=figsize, squeeze=True, sharex=nrows > 1, layout="constrained")
-    return new
+    return figure_axes(ax, nrows, figsize, sharex=nrows > 1)
 
 
 def _nyquist(ts: float | None) -> float | None:

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .._format import num, quantity
+from ._panels import figure_axes, pes_panels
 from .primitives import sigma_plot, sliding_plot, time_plot
 
 __all__ = ["plot_project_design", "plot_project_simulation", "plot_project_sweep", "plot_project_servo",
@@ -48,12 +49,7 @@ CONTROLLER_COLORS = ("#0000cc", "#d95f02", "#1b9e77", "#7570b3")
 
 
 def _axes(ax: Any, nrows: int = 1, figsize: tuple[float, float] = (7.0, 4.5)) -> Any:
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt  # ~0.3 s to import: only when something is drawn
-
-    _, new = plt.subplots(nrows, 1, figsize=figsize, squeeze=True, sharex=nrows > 1, layout="constrained")
-    return new
+    return figure_axes(ax, nrows, figsize, sharex=nrows > 1)
 
 
 def _first(ax: Any) -> Any:
@@ -201,26 +197,12 @@ def plot_project_servo(run: Any, ax: Any = None, *, figure: str = "sensitivity")
     if figure == "pes":
         axes = _axes(ax, nrows=2, figsize=(7.5, 6.5))
         scale, unit = _pitch(sv)
-        for i, c in enumerate(sv.names):
-            e, col = sv.nominal[c], CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)]
-            pa = e.pes
-            if pa is None or not e.stable or pa.freq_hz.size == 0:
-                continue
-            f = np.maximum(pa.freq_hz, pa.freq_hz[1] if pa.freq_hz.size > 1 else 1.0)
-            axes[0].loglog(f, np.maximum(pa.psd * scale ** 2, 1e-300), color=col, linewidth=1.0, label=c)
-            axes[1].semilogx(f, pa.cumulative_three_sigma * scale, color=col, linewidth=1.4,
-                             label=f"{c}: {num(pa.cumulative_three_sigma[-1] * scale)} {unit} (models)")
-        top = max((float(np.max(sv.nominal[c].pes.psd)) for c in sv.names if sv.nominal[c].stable
-                   and sv.nominal[c].pes is not None and sv.nominal[c].pes.psd.size), default=0.0) * scale ** 2
-        if top > 0:
-            axes[0].set_ylim(top * 1e-9, top * 10)  # an integrator's zero at 0 Hz would stretch it to 1e-60
-        axes[0].set_ylabel(f"PES PSD ({unit})^2/Hz")
+        curves = [(c, CONTROLLER_COLORS[i % len(CONTROLLER_COLORS)], sv.nominal[c].pes)
+                  for i, c in enumerate(sv.names) if sv.nominal[c].pes is not None and sv.nominal[c].stable
+                  and sv.nominal[c].pes.freq_hz.size > 0]
+        pes_panels(axes, curves, scale, unit, floor=1e-9, suffix=" (models)")
         axes[1].set_ylabel(f"cumulative 3-sigma ({unit})")
-        axes[1].set_xlabel("Frequency (Hz)")
         axes[0].set_title("PES spectrum of the random part and cumulative 3-sigma (RRO lines included)", fontsize=9)
-        for a in axes:
-            a.grid(True, which="both", linewidth=0.3, alpha=0.6)
-            a.legend(fontsize=7)
         return axes[0].figure
     if figure == "family":
         ax = _axes(ax, figsize=(8.0, 4.8))
