@@ -1,6 +1,6 @@
 """The two-actuator example through dvsc check / design / simulate / sweep, and the refusal of the one-actuator
-tool, tune (issue 17, Done when: the example runs through the commands; export: test_dual_files_export.py;
-campaign: test_dual_files_campaign.py)."""
+Python API (issue 17, Done when: the example runs through the commands; export: test_dual_files_export.py;
+campaign: test_dual_files_campaign.py; tune: test_dual_files_tune.py)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,8 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "dual_stage.toml"
 
 #: ``dvsc check`` budget (issue 16.3 / 17): CPU seconds of the whole process, interpreter start included
 CHECK_CPU_S = 1.0
-REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; dvsc tune handles one actuator only"
+REFUSAL = "dual_stage: a two-actuator (dual-stage) design file; {what} handles one actuator only (two actuators: " \
+    "dvsc check, design, simulate, sweep, tune, campaign and export"
 
 
 def _ok(r):
@@ -145,22 +146,16 @@ def test_arguments_a_two_actuator_file_cannot_take(small, tmp_path):
         simulate_file(zero)
 
 
-@pytest.mark.parametrize("args", [["tune", "{f}", "--no-browser", "--port", "0"]])
-def test_one_actuator_tools_refuse_in_one_line(cli, small, tmp_path, args):
-    """``dvsc tune`` handles one actuator only (``dvsc export`` and ``dvsc campaign`` take both:
-    tests/dual_files/test_dual_files_export.py, test_dual_files_campaign.py)."""
-    r = cli([a.format(f=small, o=tmp_path / "o") for a in args])
-    assert r.exit_code == 2, r.output + repr(r.exception)
-    assert REFUSAL in r.output and "Traceback" not in r.output
-    assert len([x for x in r.output.splitlines() if "dual_stage:" in x]) == 1  # one line
-    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())  # refused before any work
-
-
 def test_one_actuator_python_api_refuses(small):
     from dvsc.project.schema import parse_design, read_design_text
     from dvsc.tune.session import TuneSession
 
-    with pytest.raises(DesignFileError, match=re.escape(REFUSAL)):
+    def refused(what: str):
+        return pytest.raises(DesignFileError, match=re.escape(REFUSAL.format(what=what)))
+
+    with refused("parse_design (the one-actuator schema)"):
         parse_design(read_design_text(small)[1], str(small))
-    with pytest.raises(DesignFileError, match=re.escape(REFUSAL)):
+    with refused("TuneSession (use dvsc.tune.DualTuneSession)"):
         TuneSession(check_file(small))
+    with refused("the one-actuator API (TuneSession, parameters, diagnostics)"):
+        check_file(small).parameters

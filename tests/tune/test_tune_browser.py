@@ -16,125 +16,25 @@ from __future__ import annotations
 
 import html
 import os
-import re
-import shutil
-import tempfile
 from pathlib import Path
-from urllib.parse import urlparse
 
 import numpy as np
 import pytest
 
 from dvsc.project.api import design_file
-from dvsc.tune.server import start_server
-from dvsc.tune.session import TuneSession, tune_update
+from dvsc.tune.panels import FAMILY_COLUMNS, family_data
+from dvsc.tune.session import TuneSession, tune_slow, tune_update
 
+from browser_support import WAIT_MS, tuner_page
 from tune_helpers import CHAPTER5, expected_readout, library_design
-
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--disable-default-apps", "--disable-extensions"]
-LOCAL_HOSTS = {"127.0.0.1", "localhost"}
-WAIT_MS = 90_000  # one update takes ~0.1-0.5 s; a loaded CI machine gets a wide margin
-
-
-def _chromium() -> str:
-    reason = None
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "the Python package playwright is not installed (pip install playwright; no browser download needed)"
-    exe = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
-    if reason is None and exe is None:
-        reason = "no chromium executable (install Debian's: apt-get install chromium)"
-    if reason is not None:
-        if os.environ.get("DVSC_REQUIRE_BROWSER") == "1":
-            pytest.fail(f"DVSC_REQUIRE_BROWSER=1 but {reason}")
-        pytest.skip(reason)
-    return exe
-
-
-class Page:
-    """The tuner page and what the tests read from it."""
-
-    def __init__(self, page, server, external):
-        self.page, self.server, self.external = page, server, external
-
-    def js(self, code: str, arg=None):
-        return self.page.evaluate(code, arg)
-
-    def model(self, name: str, attr: str):
-        return self.js("([n, a]) => { const v = Bokeh.documents[0].get_model_by_name(n)[a];"
-                       " return (v && v.length !== undefined && typeof v !== 'string') ? Array.from(v) : v }",
-                       [name, attr])
-
-    def tags(self) -> list:
-        return self.model("status", "tags")
-
-    def set(self, name: str, value, attr: str = "value") -> None:
-        self.js("([n, a, v]) => { Bokeh.documents[0].get_model_by_name(n)[a] = v }", [name, attr, value])
-
-    def wait_update(self, before: int, *, slow: int | None = None) -> None:
-        self.page.wait_for_function(
-            "([n, s]) => { const t = Bokeh.documents[0].get_model_by_name('status').tags;"
-            " return t[0] > n && (s === null || t[1] > s) && "
-            "Bokeh.documents[0].get_model_by_name('status').text.startsWith('up to date') }",
-            arg=[before, slow], timeout=WAIT_MS)
-
-    def settle(self, widgets: dict, expected, *, slow: bool = False) -> None:
-        """Set widget values and wait until the page shows ``expected`` settings (and their slow part)."""
-        for name, value in widgets.items():
-            self.set(name, value)
-        self.page.wait_for_function(
-            "([lab, slow]) => { const m = Bokeh.documents[0].get_model_by_name('status');"
-            " return m.tags[2] === lab && m.text.startsWith('up to date') && (!slow || m.tags[3] === lab) }",
-            arg=[expected.label(), slow], timeout=WAIT_MS)
-
-    def readout(self) -> dict[str, str]:
-        text = self.model("readout", "text")
-        return {html.unescape(k): html.unescape(v) for k, v in re.findall(r"<th>(.*?)</th><td>(.*?)</td>", text)}
-
-    def column(self, source: str, col: str) -> np.ndarray:
-        v = self.js("([n, c]) => Array.from(Bokeh.documents[0].get_model_by_name(n).data[c])", [f"src_{source}", col])
-        return np.array([np.nan if x is None else x for x in v], float)
 
 
 @pytest.fixture(scope="module")
 def tuner():
-    exe = _chromium()
-    from playwright.sync_api import sync_playwright
-
     session = TuneSession.load(CHAPTER5)
     session.warm_up()
-    server = start_server(session, port=0)
-    external: list[str] = []
-
-    def route(r):
-        u = urlparse(r.request.url)
-        if u.scheme in ("data", "blob") or u.hostname in LOCAL_HOSTS:
-            r.continue_()
-        else:
-            external.append(r.request.url)
-            r.abort()
-
-    profile = tempfile.mkdtemp(prefix="dvsc-tune-chromium-")
-    try:
-        with sync_playwright() as pw:
-            ctx = pw.chromium.launch_persistent_context(profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS,
-                                                        viewport={"width": 1600, "height": 1000})
-            try:
-                ctx.route("**/*", route)
-                page = ctx.new_page()
-                page.goto(server.url)
-                p = Page(page, server, external)
-                page.wait_for_function("() => window.Bokeh && Bokeh.documents.length > 0", timeout=WAIT_MS)
-                p.wait_update(0, slow=0)
-                yield p
-            finally:
-                ctx.close()
-    finally:
-        server.stop()
-        shutil.rmtree(profile, ignore_errors=True)
-    assert external == [], f"the page asked for non-local addresses: {external}"
+    with tuner_page(session) as p:
+        yield p
 
 
 def test_page_shows_the_files_design_and_only_local_requests(tuner):
@@ -167,7 +67,11 @@ def test_keyboard_on_the_alpha_slider(tuner):
 def test_moving_rho_and_alpha_changes_plots_and_readout_to_the_librarys_numbers(tuner):
     before = tuner.column("loops", "recovered_db")
     init = tuner.server.session.initial_settings()
-    tuner.settle({"alpha": -0.8, "rho_log10": 12.0}, init.replace(alpha=-0.8, rho=1e12))
+    tuner.settle({"alpha": -0.8, "rho_log10": 12.0}, init.replace(alpha=-0.8, rho=1e12), slow=True)
+    # the family table shows this setting's rows (Bokeh 3.9.2 kept a table's first rows, bokeh/bokeh#15328)
+    want = family_data(tune_slow(tuner.server.session, init.replace(alpha=-0.8, rho=1e12)))
+    shown = [r.split("\n") for r in tuner.page.locator(".slick-row").all_inner_texts()]
+    assert shown == [[str(want[k][i]) for k, _ in FAMILY_COLUMNS] for i in range(len(want["name"]))]
     ro = tuner.readout()
     target, _, a = library_design(tuner.server.session.check, alpha=-0.8, rho=1e12)
     for k, text in expected_readout(target, a).items():

@@ -1,4 +1,4 @@
-"""``dvsc tune FILE [--port P] [--no-browser]``: the interactive tuner in the browser (issue 13).
+"""``dvsc tune FILE [--port P] [--no-browser] [--design J]``: the interactive tuner in the browser (issues 13, 17).
 
 Order of work, so that a mistake costs nothing: the file is checked exactly
 as ``dvsc check`` checks it (same messages, exit 2) and the port is tried
@@ -6,6 +6,11 @@ as ``dvsc check`` checks it (same messages, exit 2) and the port is tried
 the file's own design is computed once (this compiles the simulation
 kernel), and the server starts on 127.0.0.1. Ctrl-C stops it (exit 130,
 :mod:`dvsc.__main__`).
+
+A two-actuator file (``[dual_stage]``) opens the dual-stage page
+(:mod:`dvsc.tune.dual_app`): it starts from the choice of ``dvsc design``,
+read from ``--design`` (a ``design.json`` of this file) or found by the
+same searches first (about a minute on examples/dual_stage.toml).
 
 This module is imported by ``dvsc --help``: it imports only typer at the top.
 """
@@ -39,6 +44,9 @@ def tune(
                                 show_default=False),
     port: int = typer.Option(DEFAULT_PORT, "--port", "-p", help="Port on 127.0.0.1 (0: any free port)."),
     no_browser: bool = typer.Option(False, "--no-browser", help="Do not open a browser; print the URL only."),
+    design: Path = typer.Option(None, "--design", help="Two-actuator files: a design.json that `dvsc design` wrote "
+                                "for this file (start from its choice instead of searching again).",
+                                show_default=False),
 ) -> None:
     """Tune alpha, rho, phi, the target filter and the observer in the browser, with live loops, step and readout."""
     _single_blas_thread()
@@ -46,20 +54,35 @@ def tune(
     from .project import _run  # the same messages and exit status as `dvsc check`
 
     chk = _run(lambda say: check_file(file), True)
+    dual = getattr(chk, "kind", None) == "dual-stage"
+    if design is not None and not dual:
+        typer.echo(f"error: --design: only for two-actuator files ({file} has one actuator; its design takes "
+                   "seconds)", err=True)
+        raise typer.Exit(2)
     import importlib.util
 
     if importlib.util.find_spec("bokeh") is None:  # the optional extra "tune"
         typer.echo("error: dvsc tune needs Bokeh; install it: pip install 'dvsc[tune]'", err=True)
         raise typer.Exit(1)
     from ..tune.server import check_port, serve
-    from ..tune.session import TuneSession
 
     port = _run(lambda say: check_port(port), True)
-    typer.echo(f"... designing {file} once (compiles the simulation kernel)", err=True)
+    echo = lambda s: typer.echo(s, err=True)  # noqa: E731
 
     def start(say: object) -> None:
-        session = TuneSession(chk)
-        session.warm_up()
-        serve(session, port=port, open_browser=not no_browser, say=lambda s: typer.echo(s, err=True))
+        if dual:
+            from ..tune.dual_session import DualTuneSession  # the two-actuator page only for such a file
+
+            echo(f"... loading {file} (two actuators; " + ("the choice of " + str(design) if design is not None
+                                                          else "the searches of dvsc design first") + ")")
+            session = DualTuneSession.load(file, design=design, progress=lambda x: echo(f"... {x}"))
+            session.update(session.initial_settings())
+        else:
+            from ..tune.session import TuneSession  # the one-actuator page
+
+            echo(f"... designing {file} once (compiles the simulation kernel)")
+            session = TuneSession(chk)  # type: ignore[assignment]
+            session.warm_up()
+        serve(session, port=port, open_browser=not no_browser, say=echo)
 
     _run(start, True)

@@ -4,7 +4,7 @@ Every number a person reads goes through :mod:`dvsc._format`; ``to_dict`` keeps 
 A :class:`DualCheckResult` stands where one-actuator tools expect a
 :class:`~dvsc.project.results.CheckResult`: its ``parameters`` and ``diagnostics`` (the single-input
 DVSC's) answer with the one-line refusal of :func:`dvsc.project.schema_dual.refusal`, so a tool that
-handles one actuator only (``dvsc tune``) stops with that message instead of an unrelated error.
+handles one actuator only stops with that message instead of an unrelated error.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from .schema_dual import refusal
 __all__ = ["DualCheckResult", "DualDesignRun", "DualSimulationRun", "DualSweepRun", "SINGLE_TOOLS"]
 
 #: The tool that designs one actuator only (named in the refusal; ``dvsc campaign`` takes both).
-SINGLE_TOOLS = "dvsc tune"
+SINGLE_TOOLS = "the one-actuator API (TuneSession, parameters, diagnostics)"
 
 
 def _actuator_line(a: Any, ts: float, unit: str) -> str:
@@ -58,7 +58,7 @@ class DualCheckResult(Result):
     Traceback (most recent call last):
     ...
     dvsc.errors.DesignFileError: d.toml: 1 problem(s)
-      - d.toml: dual_stage: a two-actuator (dual-stage) design file; dvsc tune handles one actuator only (two actuators: dvsc check, design, simulate, sweep, campaign and export)
+      - d.toml: dual_stage: a two-actuator (dual-stage) design file; the one-actuator API (TuneSession, parameters, diagnostics) handles one actuator only (two actuators: dvsc check, design, simulate, sweep, tune, campaign and export; in Python dvsc.tune.DualTuneSession for the tuner)
     """
 
     spec: Any

@@ -415,7 +415,7 @@ def parse_design(doc: dict, path: str = "<design>") -> DesignSpec:
     if "dual_stage" in doc:  # a two-actuator file: dvsc.project.api_dual designs it; one-actuator tools refuse it
         from .schema_dual import refusal  # schema_dual imports this module (MetaSpec)
 
-        raise refusal(path, "dvsc tune")
+        raise refusal(path, "parse_design (the one-actuator schema)")
     sections = _sections()
     problems = [unknown_key(k, k, list(sections)) for k in doc if k not in sections]
     got, more = validate_sections(doc, sections, DesignFile, _ADAPTERS, array="scenarios")

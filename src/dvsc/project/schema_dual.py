@@ -100,7 +100,7 @@ def refusal(path: str, what: str) -> DesignFileError:
     path : str
         The design file.
     what : str
-        The tool (``"dvsc tune"``, ``"this command"``).
+        The tool (``"the one-actuator parser"``, ``"this command"``).
 
     Returns
     -------
@@ -108,12 +108,12 @@ def refusal(path: str, what: str) -> DesignFileError:
 
     Examples
     --------
-    >>> refusal("d.toml", "dvsc tune").problems[0][:60]
+    >>> refusal("d.toml", "this command").problems[0][:60]
     'd.toml: dual_stage: a two-actuator (dual-stage) design file;'
     """
     return DesignFileError(path, [f"{path}: {DUAL_KEY}: a two-actuator (dual-stage) design file; {what} handles one "
-                                  "actuator only (two actuators: dvsc check, design, simulate, sweep, campaign and "
-                                  "export)"])
+                                  "actuator only (two actuators: dvsc check, design, simulate, sweep, tune, campaign "
+                                  "and export; in Python dvsc.tune.DualTuneSession for the tuner)"])
 
 
 _Alpha = Annotated[float, Field(strict=True, gt=-1.0, lt=0.0, allow_inf_nan=False)]

@@ -10,6 +10,11 @@ family table and the recovery limit (a :class:`SlowView`), and
 server (:func:`start_server`) are a thin layer on top; Bokeh is an optional
 dependency (extra ``tune``) imported only by them.
 
+A two-actuator (dual-stage) file has its own session and page:
+:class:`DualTuneSession` (the multi-input DVSC beside the decoupled
+baseline, :class:`DualTuneSettings`, :class:`DualView`, :class:`DualSlowView`)
+and :mod:`dvsc.tune.dual_app`; :func:`open_session` loads either kind.
+
 Names are loaded on first use (PEP 562), like :mod:`dvsc.project`.
 """
 
@@ -24,6 +29,8 @@ _WHERE = {
     "TuneView": "view", "SlowView": "view",
     "toml_text": "tomlout", "save_design": "savefile",
     "start_server": "server", "TuneServer": "server", "serve": "server",
+    "DualTuneSession": "dual_session", "DualTuneSettings": "dual_settings", "DualView": "dual_panels",
+    "DualSlowView": "dual_panels", "open_session": "opener",
 }
 
 __all__ = list(_WHERE)

@@ -1,13 +1,10 @@
 """The Bokeh document of ``dvsc tune``: controls, plots and readout, updated from a worker thread.
 
 Thin glue over :mod:`dvsc.tune.session` (the computation) and
-:mod:`dvsc.tune.panels` (what each plot and text shows). A control change
-marks the page dirty; one fast job at a time computes :func:`tune_update`
-for the latest settings in a worker thread, and the result is applied on
-the document's own thread (``doc.add_next_tick_callback``, the thread-safe
-way into a Bokeh document). After the fast plots, the slow part (family
-table, recovery limit) runs in a second worker and says that it is working;
-a result for settings that have changed since is dropped.
+:mod:`dvsc.tune.panels` (what each plot and text shows); the update jobs
+(one fast job at a time in a worker thread, the latest settings win; then
+the slow part: family table, recovery limit) are :mod:`dvsc.tune.jobs`'.
+A two-actuator file gets its own page, :mod:`dvsc.tune.dual_app`.
 
 Models that tests and users address by name: the sliders ``alpha``,
 ``rho_log10``, ``phi_log10``, ``q_log10``, ``crossover_log10``; the selects
@@ -24,20 +21,17 @@ from __future__ import annotations
 import html
 import math
 import os
-import threading
-import time
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from .._format import num, quantity
-from ..errors import DvscError
+from .._format import num
+from .jobs import PageJobs, Workers
 from .panels import FAMILY_COLUMNS, SOURCES, empty_data, family_data, log_range, plot_data, readout_html, \
     warnings_html
 from .session import TuneSession
 from .settings import NOMINAL, TuneSettings, snap
 from .view import LAYER_SIGMAS
 
-__all__ = ["TunerApp", "make_document", "Workers", "CSS"]
+__all__ = ["TunerApp", "make_document", "Workers", "CSS", "set_table_data"]
 
 #: Styles of the readout and warning panels (inside Bokeh's shadow DOM, so they come with each Div).
 CSS = """
@@ -56,32 +50,6 @@ _COLUMN_WIDTH = {"name": 196, "stable": 40, "gain_margin": 54, "phase_margin": 6
 ALPHA_DECIMALS = 6
 
 
-class Workers:
-    """The two worker threads of a server (fast updates, slow parts), shared by its pages.
-
-    Attributes
-    ----------
-    fast, slow : concurrent.futures.ThreadPoolExecutor
-        One thread each: fast updates never wait behind a slow part in the same queue.
-
-    Examples
-    --------
-    >>> w = Workers()
-    >>> w.fast.submit(lambda: 2 + 2).result()
-    4
-    >>> w.shutdown()
-    """
-
-    def __init__(self) -> None:
-        self.fast = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dvsc-tune-fast")
-        self.slow = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dvsc-tune-slow")
-
-    def shutdown(self) -> None:
-        """Stop both (running jobs finish)."""
-        self.fast.shutdown(wait=False, cancel_futures=True)
-        self.slow.shutdown(wait=False, cancel_futures=True)
-
-
 def _bokeh() -> Any:
     # Bokeh is an optional dependency (extra "tune"): imported when a page is built, so that
     # `import dvsc.tune` and the doctest collection work without it.
@@ -90,6 +58,15 @@ def _bokeh() -> Any:
     import bokeh.plotting as plotting
 
     return models, plotting, layouts
+
+
+def set_table_data(table: Any, data: dict) -> None:
+    """Show ``data`` in a DataTable: a new source each time (Bokeh 3.9.1-3.9.2 do not re-render a table whose
+    source's data is replaced, bokeh/bokeh#15328; seen here: the family table kept its first rows)."""
+    m, _, _ = _bokeh()
+    name = table.source.name
+    table.source.name = None  # names stay unique in the document
+    table.source = m.ColumnDataSource(data=data, name=name)
 
 
 def _parse_poles(text: str) -> tuple:
@@ -101,7 +78,7 @@ def _parse_poles(text: str) -> tuple:
     return tuple(out)
 
 
-class TunerApp:
+class TunerApp(PageJobs):
     """One browser page: its widgets, plots and the jobs that update them.
 
     Parameters
@@ -122,25 +99,6 @@ class TunerApp:
     (-0.5, True)
     >>> w.shutdown()
     """
-
-    def __init__(self, session: TuneSession, doc: Any, workers: Workers, *, start: bool = True) -> None:
-        self.session, self.doc, self.workers = session, doc, workers
-        self._lock = threading.Lock()
-        self._requested = 0      # settings changes seen
-        self._running = False    # a fast job is in flight
-        self._applied = 0
-        self._slow_applied = 0
-        self._view: Any = None
-        self._slow: Any = None
-        self._busy_since = 0.0
-        self._build()
-        if start:
-            self.request_update()
-
-    # ------------------------------------------------------------------
-    def model(self, name: str) -> Any:
-        """The model called ``name`` in this page."""
-        return self.doc.get_model_by_name(name)
 
     def _build(self) -> None:
         m, plotting, layouts = _bokeh()
@@ -265,7 +223,7 @@ class TunerApp:
                                    name="family_status", width=440)
         self.family_src = m.ColumnDataSource(data=family_data(None), name="src_family")
         self.family = m.DataTable(source=self.family_src, name="family_table", width=460, height=250,
-                                  index_position=None, visible=bool(s.members), autosize_mode="none",
+                                  index_position=None, visible=bool(s.members),
                                   columns=[m.TableColumn(field=k, title=t, width=_COLUMN_WIDTH[k])
                                            for k, t in FAMILY_COLUMNS])
         title = m.Div(text=f"<b>dvsc tune</b>: {html.escape(s.spec.name)} &mdash; {html.escape(_shown_path(s.path))} "
@@ -328,61 +286,6 @@ class TunerApp:
         self._titles()
         self.request_update()
 
-    def request_update(self) -> None:
-        """Recompute for the controls' current settings (coalesced: one fast job at a time, the latest wins)."""
-        with self._lock:
-            self._requested += 1
-            if self._running:
-                return
-            self._running = True
-        self._start()
-
-    def _start(self) -> None:
-        try:
-            s = self.settings()
-        except ValueError as exc:
-            self._running = False
-            self.status.text = f"<b>cannot read the controls</b>: {html.escape(str(exc))}"
-            return
-        gen = self._requested
-        self._busy_since = time.perf_counter()
-        self.status.text = "updating ..."
-        fut = self.workers.fast.submit(self._compute, s)
-        fut.add_done_callback(lambda f: self._next_tick(self._finish_fast, gen, f))
-
-    def _compute(self, s: TuneSettings) -> Any:
-        t0 = time.thread_time()
-        v = self.session.update(s)
-        return v, time.thread_time() - t0
-
-    def _next_tick(self, fn: Any, *args: Any) -> None:
-        try:
-            self.doc.add_next_tick_callback(lambda: fn(*args))
-        except Exception:  # the page was closed meanwhile (Bokeh raises one of several kinds): nothing to update
-            pass
-
-    def _finish_fast(self, gen: int, fut: Any) -> None:
-        try:
-            view, cpu = fut.result()
-        except Exception as exc:  # a bug, not a design failure (those are part of the view): say it on the page
-            view, cpu = None, 0.0
-            self.status.text = f"<b>update failed</b>: {html.escape(type(exc).__name__)}: {html.escape(str(exc))}"
-        if view is not None:
-            self._apply(view)
-            wall = time.perf_counter() - self._busy_since
-            self._applied += 1
-            self.status.text = (f"up to date (update {self._applied}: {quantity(wall, 's')}, compute "
-                                f"{quantity(cpu, 's')} CPU)")
-            self._tags(fast=view.settings.label())
-        with self._lock:
-            again = self._requested != gen
-            if not again:
-                self._running = False
-        if again:
-            self._start()
-        elif view is not None and view.error is None:
-            self._start_slow(gen, view)
-
     def _apply(self, view: Any) -> None:
         self._view = view
         for k, data in plot_data(view).items():
@@ -396,30 +299,12 @@ class TunerApp:
                 sp.location = tc
         self.figs["sensitivity"].title.text = f"sensitivity |S| of the implemented loop ({view.member})"
 
-    def _start_slow(self, gen: int, view: Any) -> None:
-        if self.session.members:
-            self.family_status.text = f"family: evaluating {len(self.session.members)} members ... (working)"
-        fut = self.workers.slow.submit(self.session.slow, view.settings, lambda: gen != self._requested)
-        fut.add_done_callback(lambda f: self._next_tick(self._finish_slow, gen, view, f))
-
-    def _finish_slow(self, gen: int, view: Any, fut: Any) -> None:
-        if gen != self._requested:
-            return  # the settings moved on; the next fast update starts a new slow part
-        try:
-            slow = fut.result()
-        except Exception as exc:  # a bug: show it
-            self.family_status.text = f"family: failed: {html.escape(type(exc).__name__)}: {html.escape(str(exc))}"
-            return
-        if slow is None:
-            return  # skipped: the settings moved on meanwhile
-        self._slow = slow
-        self.family_src.data = family_data(slow)
+    def _apply_slow(self, view: Any, slow: Any) -> None:
+        set_table_data(self.family, family_data(slow))
         fam = slow.family
         self.family_status.text = (f"family ({slow.seconds:.2f} s): {html.escape(fam.summary())}" if fam is not None
                                    else "family: the file has no [family]")
         self.warn.text = warnings_html(view, slow)
-        self._slow_applied += 1
-        self._tags(slow=slow.settings.label())
 
     def _phi_from_noise(self) -> None:
         """Set phi to LAYER_SIGMAS sigma_S of the loop shown (issue 11.1's rule: S inside the layer ~always)."""
@@ -432,30 +317,6 @@ class TunerApp:
         sl = self.w["phi_log10"]
         sl.start, sl.end = min(sl.start, math.floor(x)), max(sl.end, math.ceil(x))
         sl.value = x
-
-    def _tags(self, *, fast: str | None = None, slow: str | None = None) -> None:
-        t = list(self.status.tags)
-        self.status.tags = [self._applied, self._slow_applied, t[2] if fast is None else fast,
-                            t[3] if slow is None else slow]
-
-    # ------------------------------------------------------------------
-    def _save(self) -> None:
-        w = self.w
-        try:
-            p = self.session.save(self.settings(), w["save_path"].value.strip(), overwrite=bool(w["overwrite"].active))
-        except (DvscError, ValueError, OSError) as exc:
-            w["save_status"].text = f'<span style="color:#b00020">not saved: {html.escape(_one_line(exc))}</span>'
-            return
-        w["save_status"].text = f"wrote {html.escape(str(p))}"
-        w["overwrite"].active = False
-
-
-def _one_line(exc: BaseException) -> str:
-    probs = getattr(exc, "problems", None)
-    if probs:
-        return "; ".join(str(p) for p in probs)
-    s = str(exc).strip()
-    return s.splitlines()[0] if s else type(exc).__name__
 
 
 def _shown_path(path: str) -> str:

@@ -19,7 +19,10 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..errors import InputError
-from .app import Workers, make_document
+from .app import make_document
+from .dual_app import make_dual_document
+from .dual_session import DualTuneSession
+from .jobs import Workers
 from .session import TuneSession
 
 __all__ = ["TuneServer", "start_server", "serve", "check_port", "LOCAL", "START_TIMEOUT_S"]
@@ -88,7 +91,7 @@ class TuneServer:
     url : str
         ``http://127.0.0.1:<port>/``.
     port : int
-    session : TuneSession
+    session : TuneSession or DualTuneSession
     thread : threading.Thread
 
     Examples
@@ -103,7 +106,7 @@ class TuneServer:
 
     url: str
     port: int
-    session: TuneSession
+    session: Any
     thread: threading.Thread
     _server: Any = None
     _workers: Any = None
@@ -127,12 +130,13 @@ class TuneServer:
             self.thread.join(poll)
 
 
-def start_server(session: TuneSession, *, port: int = 0, address: str = LOCAL) -> TuneServer:
+def start_server(session: TuneSession | DualTuneSession, *, port: int = 0, address: str = LOCAL) -> TuneServer:
     """Serve the tuner for ``session`` on ``address:port`` from a background thread.
 
     Parameters
     ----------
-    session : TuneSession
+    session : TuneSession or DualTuneSession
+        One actuator (:mod:`dvsc.tune.app`'s page) or two (:mod:`dvsc.tune.dual_app`'s).
     port : int
         0: a free port.
     address : str
@@ -169,7 +173,8 @@ def start_server(session: TuneSession, *, port: int = 0, address: str = LOCAL) -
     def run() -> None:
         asyncio.set_event_loop(asyncio.new_event_loop())
         try:
-            app = Application(FunctionHandler(make_document(session, workers)))
+            page = make_dual_document if isinstance(session, DualTuneSession) else make_document
+            app = Application(FunctionHandler(page(session, workers)))
             srv = Server({"/": app}, address=address, port=port, num_procs=1,
                          allow_websocket_origin=[f"{LOCAL}:{port}", f"localhost:{port}"])
             srv.start()
@@ -195,13 +200,13 @@ def start_server(session: TuneSession, *, port: int = 0, address: str = LOCAL) -
     return TuneServer(f"http://{address}:{port}/", port, session, th, box["server"], workers)
 
 
-def serve(session: TuneSession, *, port: int, open_browser: bool = True,
+def serve(session: TuneSession | DualTuneSession, *, port: int, open_browser: bool = True,
           say: Callable[[str], None] = print) -> None:
     """Serve until Ctrl-C (the body of ``dvsc tune``).
 
     Parameters
     ----------
-    session : TuneSession
+    session : TuneSession or DualTuneSession
     port : int
     open_browser : bool
         Open the page in the default browser.

@@ -46,6 +46,7 @@ from ..project.api import check_file
 from ..project.build import family_members, frequency_kwargs, hyperplane_kwargs, scenario_of
 from ..project.build_servo import tuned_baseline
 from ..project.schema import parse_design
+from ..project.schema_dual import refusal
 from ..project.schema_loop import DEFAULT_TOLERANCE_DB
 from . import servo
 from .settings import NOMINAL, TuneSettings, settings_document, snap, weight_matrix
@@ -127,6 +128,8 @@ class TuneSession:
 
     def __init__(self, check: Any, *, baseline: Any = None, disturbances: Any = None) -> None:
         spec = check.spec
+        if getattr(check, "kind", None) == "dual-stage":  # two actuators: dvsc.tune.dual_session
+            raise refusal(spec.path, "TuneSession (use dvsc.tune.DualTuneSession)")
         self.check = check
         self.path = spec.path
         self.spec = spec
