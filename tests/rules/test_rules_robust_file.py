@@ -75,3 +75,12 @@ def test_resonant_drive_robust_example_beats_the_pid_on_every_member(tmp_path):
     assert worst["DVSC"] < worst["PID+notch"]
     for r in rows:  # the simulated loop (nonlinear law, 65536 steps) agrees with the analytic PES
         assert r["simulated_three_sigma"] == pytest.approx(r["three_sigma"], rel=0.05), r["member"]
+
+
+def test_simulate_says_it_runs_the_dvsc_section_not_the_rules_design():
+    """``dvsc simulate`` runs the [dvsc] / [hyperplane] design (the cache holds no rules design): it says so."""
+    from dvsc.project.api import simulate_file
+
+    r = simulate_file(Path(__file__).resolve().parents[2] / "examples" / "rhp_zero_rules.toml")
+    assert "not the [rules] design that dvsc design scores" in r.design_source
+    assert "not the [rules] design" in r.summary().splitlines()[0]

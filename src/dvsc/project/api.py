@@ -453,6 +453,9 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
         from .._fs import unique_names
 
         collisions = tuple(unique_names(names, ext=".png").collisions)
+    if spec.rules is not None:  # say so: dvsc design scores (and dvsc export writes) the [rules] design instead
+        source += ("; simulated: the file's [dvsc] / [hyperplane] design, not the [rules] design that dvsc design "
+                   "scores and dvsc export writes")
     res = SimulationRun(spec, rho, G, tuple(runs), source, spec.plant.input_unit, collisions, servo_runs)
     if out is not None:
         from .output import write_simulation  # drawing imports matplotlib
