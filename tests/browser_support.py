@@ -138,3 +138,32 @@ def tuner_page(session, *, viewport=(1600, 1000)):
         server.stop()
         shutil.rmtree(profile, ignore_errors=True)
     assert external == [], f"the page asked for non-local addresses: {external}"
+
+
+def served_command(cmd: list, cwd, on_url, *, start_timeout: float = 240.0) -> tuple:
+    """Run ``dvsc tune ...`` (``cmd``) in a process of its own until it serves, call ``on_url(url)``, stop it with
+    SIGINT; ``(stderr lines up to the URL, return code, the rest of stderr)``."""
+    import signal
+    import subprocess
+    import time
+
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    p = subprocess.Popen(cmd, cwd=cwd, env=env, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        lines, url, t0 = [], None, time.monotonic()
+        while url is None and time.monotonic() - t0 < start_timeout:
+            line = p.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            m = re.search(r"serving .* at (http://127\.0\.0\.1:\d+/)", line)
+            url = m.group(1) if m else None
+        assert url is not None, "".join(lines)
+        on_url(url)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    return lines, p.returncode, err

@@ -11,11 +11,7 @@ from __future__ import annotations
 
 import json
 import os
-import re
-import signal
-import subprocess
 import sys
-import time
 import urllib.request
 from pathlib import Path
 
@@ -197,29 +193,14 @@ def test_page_in_a_browser_moves_and_saves(tuner, tmp_path):
 
 def test_command_serves_the_dual_page_until_ctrl_c(small, design_json):
     """The real command: check, the design's choice from --design, serve on 127.0.0.1, stop on SIGINT."""
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    p = subprocess.Popen([sys.executable, "-m", "dvsc", "tune", str(small), "--no-browser", "--port", "0",
-                          "--design", str(design_json)], cwd=ROOT, env=env, stderr=subprocess.PIPE,
-                         stdout=subprocess.PIPE, text=True)
-    try:
-        lines, url, t0 = [], None, time.monotonic()
-        while url is None and time.monotonic() - t0 < 240:
-            line = p.stderr.readline()
-            if not line:
-                break
-            lines.append(line)
-            m = re.search(r"serving .* at (http://127\.0\.0\.1:\d+/)", line)
-            url = m.group(1) if m else None
-        assert url is not None, "".join(lines)
-        page = urllib.request.urlopen(url, timeout=60).read().decode()
-        assert "/static/js/bokeh.min.js" in page
-        p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=60)
-    finally:
-        if p.poll() is None:
-            p.kill()
-            p.wait()
-    assert p.returncode == 130, err
+    from browser_support import served_command
+
+    def check(url):
+        assert "/static/js/bokeh.min.js" in urllib.request.urlopen(url, timeout=60).read().decode()
+
+    lines, rc, err = served_command([sys.executable, "-m", "dvsc", "tune", str(small), "--no-browser", "--port", "0",
+                                     "--design", str(design_json)], ROOT, check)
+    assert rc == 130, err
     assert lines[0].startswith(f"... loading {small} (two actuators; the choice of {design_json})")
     assert "Traceback" not in "".join(lines) + err
 

@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import os
 import re
-import signal
 import socket
-import subprocess
 import sys
 import threading
-import time
 import urllib.request
 
 import pytest
@@ -19,6 +16,7 @@ from typer.testing import CliRunner
 from dvsc.commands import project as project_cmd
 from dvsc.commands import tune as tune_cmd
 
+from browser_support import served_command
 from tune_helpers import CHAPTER5, ROOT
 
 BAD = """
@@ -111,29 +109,14 @@ _MAIN = ("import sys, typer\n"
 
 def test_command_serves_the_page_until_ctrl_c(tmp_path):
     """The real command in a process of its own: check, design once, serve on 127.0.0.1, stop on SIGINT."""
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    p = subprocess.Popen([sys.executable, "-c", _MAIN, "tune", str(CHAPTER5), "--no-browser", "--port", "0"],
-                         cwd=ROOT, env=env, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
-        lines, url, t0 = [], None, time.monotonic()
-        while url is None and time.monotonic() - t0 < 240:
-            line = p.stderr.readline()
-            if not line:
-                break
-            lines.append(line)
-            m = re.search(r"serving .* at (http://127\.0\.0\.1:\d+/)", line)
-            url = m.group(1) if m else None
-        assert url is not None, "".join(lines)
+    def check(url):
         page = urllib.request.urlopen(url, timeout=60).read().decode()
         assert "/static/js/bokeh.min.js" in page and "cdn.bokeh.org" not in page  # BokehJS from the server itself
         js = urllib.request.urlopen(url + re.search(r'src="/(static/js/bokeh\.min\.js[^"]*)"', page).group(1),
                                     timeout=60).read()
         assert len(js) > 100_000
-        p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=60)
-    finally:
-        if p.poll() is None:
-            p.kill()
-            p.wait()
-    assert p.returncode == 130, err
+
+    lines, rc, err = served_command([sys.executable, "-c", _MAIN, "tune", str(CHAPTER5), "--no-browser", "--port",
+                                     "0"], ROOT, check)
+    assert rc == 130, err
     assert lines[0].startswith(f"... designing {CHAPTER5}")

@@ -25,14 +25,12 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
 from .._format import num
-from .._fs import write_text_atomic
 from ..analysis.mimo import dual_loop, dual_responses, mimo_analysis
 from ..errors import DvscError, InputError
 from ..pipeline.dual import design_dual_dvsc, dual_blocks, dual_target
@@ -45,41 +43,15 @@ from ..project.build_dual import members_of, settings_of
 from ..project.schema import read_design_bytes
 from ..project.schema_dual import parse_dual_design
 from .dual_panels import DualSlowView, DualView
+from .memo import CACHE_SIZE, LruCache, first_line
 from .dual_settings import NOMINAL, DualTuneSettings, dual_settings_document
-from .savefile import resolve_save_path
-from .tomlout import toml_text
+from .savefile import write_design
 
 __all__ = ["DualTuneSession", "TUNE_SIM_STEPS", "CACHE_SIZE"]
 
-#: Designs kept per cache (targets, DVSC designs, member analyses): a slider dragged back and forth hits them.
-CACHE_SIZE = 64
 #: Scored steps of the tuner's stroke-limited run (at most the file's [pes] simulate_steps): 0.1 s at 25 us on
 #: the 22-state example (measured), short enough to follow a slider; `dvsc design` runs the file's own length.
 TUNE_SIM_STEPS = 4096
-
-
-def _first_line(exc: BaseException) -> str:
-    probs = getattr(exc, "problems", None)
-    if probs:
-        return "; ".join(str(p).split(": ", 1)[-1] for p in probs)
-    s = str(exc).strip()
-    return s.splitlines()[0] if s else type(exc).__name__
-
-
-class _Cache:
-    def __init__(self, size: int = CACHE_SIZE) -> None:
-        self._d: OrderedDict = OrderedDict()
-        self._size = size
-
-    def get(self, key: Any, make: Callable[[], Any]) -> Any:
-        if key in self._d:
-            self._d.move_to_end(key)
-            return self._d[key]
-        v = make()
-        self._d[key] = v
-        if len(self._d) > self._size:
-            self._d.popitem(last=False)
-        return v
 
 
 class DualTuneSession:
@@ -152,7 +124,7 @@ class DualTuneSession:
         self.freq_hz = np.geomspace(nyq * RESPONSE_DECADES, nyq * (1 - 1e-6), RESPONSE_POINTS)
         self.sim_steps = min(int(self.setup.simulate_steps), TUNE_SIM_STEPS)
         self.lock = threading.RLock()
-        self._targets, self._designs, self._analyses, self._baselines = _Cache(), _Cache(), _Cache(), _Cache()
+        self._targets, self._designs, self._analyses, self._baselines = LruCache(), LruCache(), LruCache(), LruCache()
         self._family_baseline: Any = None
 
     @classmethod
@@ -246,7 +218,7 @@ class DualTuneSession:
             d = self.design(s)
             pl = self.member_plant(s.member)
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            return DualView(s, error=_first_line(exc), timings={"design": time.perf_counter() - t0})
+            return DualView(s, error=first_line(exc), timings={"design": time.perf_counter() - t0})
         tm["design"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         warnings: list[str] = []
@@ -268,7 +240,7 @@ class DualTuneSession:
         try:
             sim = self._simulate(bp, d.controller, CONTROLLERS[0], a)
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            notes.append(f"stroke-limited run not simulated: {_first_line(exc)}")
+            notes.append(f"stroke-limited run not simulated: {first_line(exc)}")
         tm["simulation"] = time.perf_counter() - t0
         st = self.settings0
         why = feasibility(a, st.floors, st.stroke_fraction)
@@ -299,7 +271,7 @@ class DualTuneSession:
         try:
             d = self.design(s)
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            return DualSlowView(s, None, notes=(f"no design: {_first_line(exc)}",), seconds=time.perf_counter() - t0)
+            return DualSlowView(s, None, notes=(f"no design: {first_line(exc)}",), seconds=time.perf_counter() - t0)
         mem = tuple(self.members.items())
         if self._family_baseline is None:
             self._family_baseline = evaluate_dual_family(mem, {CONTROLLERS[1]: self.baseline}, self.setup)
@@ -340,18 +312,12 @@ class DualTuneSession:
         DesignFileError
             The settings are not a valid design file.
         """
-        p = resolve_save_path(self.path, path)
-        if (p.exists() or p.is_symlink()) and not overwrite:
-            raise InputError(f"{p} exists: tick 'overwrite' to replace it")
-        doc = self.document(s)
-        parse_dual_design(doc, str(p))
         b = self.choice["baseline"]
-        header = (f"Tuned with `dvsc tune` from {Path(self.path).name}: target crossover {num(s.crossover_hz)} Hz, "
-                  f"PZT noise {num(s.pzt_noise)}, PZT weight {num(s.pzt_weight)}, rho = {s.rho:g}, alphas "
-                  f"{s.alpha_vcm:g} / {s.alpha_pzt:g}, layers {s.layer_sigmas:g} sigma; baseline crossovers "
-                  f"{num(b['vcm_crossover_hz'])} / {num(b['pzt_crossover_hz'])} Hz.\n"
-                  "`dvsc design` on this file reproduces the tuned design.")
-        return write_text_atomic(p, toml_text(doc, header=header))
+        text = (f"target crossover {num(s.crossover_hz)} Hz, PZT noise {num(s.pzt_noise)}, PZT weight "
+                f"{num(s.pzt_weight)}, rho = {s.rho:g}, alphas {s.alpha_vcm:g} / {s.alpha_pzt:g}, layers "
+                f"{s.layer_sigmas:g} sigma; baseline crossovers {num(b['vcm_crossover_hz'])} / "
+                f"{num(b['pzt_crossover_hz'])} Hz.")
+        return write_design(self.path, path, self.document(s), text, parse_dual_design, overwrite=overwrite)
 
     def default_save_path(self) -> Path:
         """``<stem>-tuned.toml`` next to the original file."""

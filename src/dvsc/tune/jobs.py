@@ -56,6 +56,15 @@ class Workers:
         self.slow.shutdown(wait=False, cancel_futures=True)
 
 
+def _submit(pool: ThreadPoolExecutor, fn: Any, *args: Any) -> Any:
+    """``pool.submit(fn, *args)``, or None once the server is stopping (Ctrl-C shut the workers down while a
+    page still finished an update: nothing more to compute, and no traceback on the way out)."""
+    try:
+        return pool.submit(fn, *args)
+    except RuntimeError:
+        return None
+
+
 def one_line(exc: BaseException) -> str:
     """An exception as one line: a design file's problems joined, else its first line.
 
@@ -142,8 +151,9 @@ class PageJobs(ABC):
         gen = self._requested
         self._busy_since = time.perf_counter()
         self.status.text = "updating ..."
-        fut = self.workers.fast.submit(self._compute, s)
-        fut.add_done_callback(lambda f: self._next_tick(self._finish_fast, gen, f))
+        fut = _submit(self.workers.fast, self._compute, s)
+        if fut is not None:
+            fut.add_done_callback(lambda f: self._next_tick(self._finish_fast, gen, f))
 
     def _compute(self, s: Any) -> Any:
         t0 = time.thread_time()
@@ -182,8 +192,9 @@ class PageJobs(ABC):
     def _start_slow(self, gen: int, view: Any) -> None:
         if self.session.members:
             self.family_status.text = f"family: evaluating {len(self.session.members)} members ... (working)"
-        fut = self.workers.slow.submit(self.session.slow, view.settings, lambda: gen != self._requested)
-        fut.add_done_callback(lambda f: self._next_tick(self._finish_slow, gen, view, f))
+        fut = _submit(self.workers.slow, self.session.slow, view.settings, lambda: gen != self._requested)
+        if fut is not None:
+            fut.add_done_callback(lambda f: self._next_tick(self._finish_slow, gen, view, f))
 
     def _finish_slow(self, gen: int, view: Any, fut: Any) -> None:
         if gen != self._requested:

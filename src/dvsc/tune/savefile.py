@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..project.schema import parse_design
 from .tomlout import toml_text
 
-__all__ = ["save_design", "resolve_save_path"]
+__all__ = ["save_design", "resolve_save_path", "write_design"]
 
 
 def resolve_save_path(original: str | Path, path: str | Path) -> Path:
@@ -94,12 +94,44 @@ def save_design(session: Any, s: Any, path: str | Path, *, overwrite: bool = Fal
     >>> out.read_text().splitlines()[0]
     '# Tuned with `dvsc tune` from chapter5.toml: alpha = -0.92, rho = 2e+15, phi = 4e-05.'
     """
-    p = resolve_save_path(session.path, path)
+    header = (f"alpha = {s.alpha:g}, " + (f"rho = {s.rho:g}, " if s.hyperplane != "placement" else "")
+              + f"phi = {s.phi:g}.")
+    return write_design(session.path, path, session.document(s), header, parse_design, overwrite=overwrite)
+
+
+def write_design(original: str | Path, path: str | Path, doc: dict, settings_text: str, validate: Any, *,
+                 overwrite: bool = False) -> Path:
+    """Validate ``doc`` under its new name and write it atomically, with a header naming the tuned settings.
+
+    Parameters
+    ----------
+    original : str or Path
+        The file being tuned (never replaced; relative ``path`` is next to it).
+    path : str or Path
+    doc : dict
+        The design-file document.
+    settings_text : str
+        The settings in words, for the header's first line.
+    validate : callable
+        ``validate(doc, name)`` raises the schema's :class:`~dvsc.errors.DesignFileError`
+        (:func:`dvsc.project.parse_design`, :func:`dvsc.project.schema_dual.parse_dual_design`).
+    overwrite : bool
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    InputError
+        ``path`` exists and ``overwrite`` is False, is the original file, or is not a ``.toml`` path.
+    DesignFileError
+        ``doc`` is not a valid design file.
+    """
+    p = resolve_save_path(original, path)
     if (p.exists() or p.is_symlink()) and not overwrite:
         raise InputError(f"{p} exists: tick 'overwrite' to replace it")
-    doc = session.document(s)
-    parse_design(doc, str(p))
-    header = (f"Tuned with `dvsc tune` from {Path(session.path).name}: alpha = {s.alpha:g}, "
-              + (f"rho = {s.rho:g}, " if s.hyperplane != "placement" else "") + f"phi = {s.phi:g}.\n"
+    validate(doc, str(p))
+    header = (f"Tuned with `dvsc tune` from {Path(original).name}: {settings_text}\n"
               "`dvsc design` on this file reproduces the tuned design.")
     return write_text_atomic(p, toml_text(doc, header=header))

@@ -30,7 +30,6 @@ import dataclasses
 import math
 import threading
 import time
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any, Callable
 
@@ -50,24 +49,16 @@ from ..project.schema_dual import refusal
 from ..project.schema_loop import DEFAULT_TOLERANCE_DB
 from . import servo
 from .settings import NOMINAL, TuneSettings, settings_document, snap, weight_matrix
+from .memo import CACHE_SIZE, LruCache, first_line
 from .savefile import save_design
 from .view import LAYER_SIGMAS, SlowView, TuneView, limit_warning
 
 __all__ = ["TuneSession", "tune_update", "tune_slow", "CACHE_SIZE", "FAR_RHO_FACTOR", "DEFAULT_STEP_SAMPLES"]
 
-#: Designs kept per cache (targets, hyperplanes, observers): a slider dragged back and forth hits them.
-CACHE_SIZE = 64
 #: The recovery limit check designs at rho * FAR_RHO_FACTOR (four decades more).
 FAR_RHO_FACTOR = 1e4
 #: Samples of the step when the file has no step scenario.
 DEFAULT_STEP_SAMPLES = 500
-
-
-def _first_line(exc: BaseException) -> str:
-    if isinstance(exc, DesignFileError) and exc.problems:
-        return "; ".join(p.split(": ", 1)[1] if p.startswith(f"{exc.path}: ") else p for p in exc.problems)
-    s = str(exc).strip()
-    return s.splitlines()[0] if s else type(exc).__name__
 
 
 def _db(x: np.ndarray) -> np.ndarray:
@@ -75,22 +66,6 @@ def _db(x: np.ndarray) -> np.ndarray:
         out = 20.0 * np.log10(np.abs(np.asarray(x, float)))
     out[~np.isfinite(out)] = np.nan
     return out
-
-
-class _Cache:
-    def __init__(self, size: int = CACHE_SIZE) -> None:
-        self._d: OrderedDict = OrderedDict()
-        self._size = size
-
-    def get(self, key: Any, make: Callable[[], Any]) -> Any:
-        if key in self._d:
-            self._d.move_to_end(key)
-            return self._d[key]
-        v = make()
-        self._d[key] = v
-        if len(self._d) > self._size:
-            self._d.popitem(last=False)
-        return v
 
 
 class TuneSession:
@@ -174,7 +149,7 @@ class TuneSession:
         h = spec.hyperplane
         self.tolerance_db = float(h.auto.tolerance_db) if h.method == "qltr" else DEFAULT_TOLERANCE_DB
         self.lock = threading.RLock()
-        self._targets, self._designs, self._observers, self._baselines = _Cache(), _Cache(), _Cache(), _Cache()
+        self._targets, self._designs, self._observers, self._baselines = LruCache(), LruCache(), LruCache(), LruCache()
         self._kalman0: Any = None
         self._initial: TuneSettings | None = None
 
@@ -374,12 +349,12 @@ class TuneSession:
             design, a = self._design(spec, tkey, target, float(params.alpha), tm)
             clock[0] = time.perf_counter()
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            return TuneView(s, None, _first_line(exc), timings=tm, member=s.member, notes=tuple(self.notes))
+            return TuneView(s, None, first_line(exc), timings=tm, member=s.member, notes=tuple(self.notes))
         try:
             observer = self._observer(spec, tkey, target)
             member = self.member_plant(s.member)
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            return TuneView(s, None, f"observer (augmentation {spec.observer.augmentation!r}): {_first_line(exc)}",
+            return TuneView(s, None, f"observer (augmentation {spec.observer.augmentation!r}): {first_line(exc)}",
                             timings=tm, member=s.member, notes=tuple(self.notes))
         lap("observer")
         warnings: list[str] = []
@@ -411,7 +386,7 @@ class TuneSession:
                                 f"UNSTABLE ({lp.unstable_reason}): its margins are not shown")
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
             loop = None
-            notes.append(f"implemented loop not available: {_first_line(exc)}")
+            notes.append(f"implemented loop not available: {first_line(exc)}")
         lap("implemented loop")
         if self.baseline is not None:
             try:
@@ -420,7 +395,7 @@ class TuneSession:
                 view["baseline_margins"] = bp.margins
                 view["baseline_pes"] = bpes
             except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-                notes.append(f"baseline not available: {_first_line(exc)}")
+                notes.append(f"baseline not available: {first_line(exc)}")
         lap("baseline")
         try:
             run = P.run_scenario(self.step, self.plant, observer, design.G, params, sim_plant=member,
@@ -432,7 +407,7 @@ class TuneSession:
                 notes.append(f"the step '{self.step.name}' did not settle within its "
                              f"{quantity(self.step.duration, 's')}")
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            notes.append(f"step not simulated: {_first_line(exc)}")
+            notes.append(f"step not simulated: {first_line(exc)}")
         lap("step")
         if loop is not None and self.disturbances:
             pp = servo.pes_panel(loop, **self.pes_options)
@@ -477,7 +452,7 @@ class TuneSession:
             design, a = self._design(spec, tkey, target, float(params.alpha))
             observer = self._observer(spec, tkey, target)
         except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-            return SlowView(s, notes=(f"no design: {_first_line(exc)}",), seconds=time.perf_counter() - t0)
+            return SlowView(s, notes=(f"no design: {first_line(exc)}",), seconds=time.perf_counter() - t0)
         warnings, notes = [], []
         fam = rows = None
         if self.members:
@@ -501,7 +476,7 @@ class TuneSession:
                 _, fa = self._design(fspec, tkey, target, float(params.alpha))
                 far_err = fa.recovery_error_db
             except (DvscError, ValueError, np.linalg.LinAlgError) as exc:
-                notes.append(f"recovery at rho = {num(far_rho)} not computed: {_first_line(exc)}")
+                notes.append(f"recovery at rho = {num(far_rho)} not computed: {first_line(exc)}")
             if far_err is not None:
                 warnings += limit_warning(a.recovery_error_db, far_rho, far_err, self.tolerance_db,
                                           self.check.diagnostics.zero_info)
