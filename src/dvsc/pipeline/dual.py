@@ -21,7 +21,9 @@ The steps the example (:mod:`dvsc.pipeline.dual_study`) and the design files
    ``R = diag(1, r_p)`` (:func:`dvsc.design.multi_hyperplane.multi_lqr_hyperplane`), the boundary
    layer of each channel from the noise, ``phi_i = layer_sigmas sigma_{S_i}`` (the analytic
    covariance of ``S`` in the implemented loop; issue 11's rule per channel), ``K_i``, ``gamma_i``,
-   ``epsilon_i`` from eqs. 2.42-2.47 per channel.
+   ``epsilon_i`` from eqs. 2.42-2.47 per channel. ``observer="current"`` implements the same law on
+   the current (filter-form) estimate ``x_hat(k|k)`` (:mod:`dvsc.pipeline.dual_current`): the
+   prediction observer's extra sample is what held the recovered loop below its target on the example.
 
 **Units-invariant weights** (``weights="relative"``, the default): the PZT's process noise in the
 target and its input weight in the LQR are given relative to the VCM's in output terms, with
@@ -60,6 +62,7 @@ from ..design.multi_hyperplane import MultiHyperplaneDesign, multi_lqr_hyperplan
 from ..design.multi_implemented import MultiImplementedController, multi_implemented_controller
 from ..errors import InputError
 from ..lti.freqresp import freqresp
+from .dual_current import OBSERVERS, current_dvsc_controller, loop_view
 from .dual_family import FAMILY_FIGURES, TEMPERATURES, DualFamily, dual_family, evaluate_dual_family
 from .family import MarginFloors
 from .plant import SampledPlant
@@ -69,7 +72,7 @@ from .target import TargetDesign, design_target
 __all__ = ["mode_notches", "pzt_integrator", "dual_blocks", "channel_gains", "TEMPERATURES", "DEFAULT_FLOORS",
            "DEFAULT_STROKE_FRACTION", "DEFAULT_LAYER_SIGMAS", "DEFAULT_NOTCH_DB", "DEFAULT_INTEGRATOR_HZ",
            "WEIGHTS", "dual_family", "dual_target", "DualDvscDesign", "design_dual_dvsc", "DualFamily",
-           "evaluate_dual_family", "FAMILY_FIGURES"]
+           "evaluate_dual_family", "FAMILY_FIGURES", "OBSERVERS"]
 
 #: Floors on the loop broken at the sensor and the ceiling on peak |S| (issue 11's documented defaults).
 DEFAULT_FLOORS = MarginFloors(gain_margin_db=6.0, phase_margin_deg=30.0, peak_sensitivity_db=6.0)
@@ -338,12 +341,14 @@ class DualDvscDesign(Result):
         On the nominal plant.
     hyperplane : MultiHyperplaneDesign
         (not in ``to_dict``)
-    controller : MultiImplementedController
+    controller : MultiImplementedController or CurrentDvscController
         (not in ``to_dict``)
     target : TargetDesign
         (not in ``to_dict``)
     plant : DualStagePlant
         The design plant (with its input blocks, if any; not in ``to_dict``).
+    observer : str
+        ``"prediction"`` or ``"current"`` (:data:`OBSERVERS`).
 
     Examples
     --------
@@ -372,6 +377,7 @@ class DualDvscDesign(Result):
     controller: MultiImplementedController = field(repr=False, metadata={"json": False})
     target: TargetDesign = field(repr=False, metadata={"json": False})
     plant: Any = field(default=None, repr=False, metadata={"json": False})
+    observer: str = "prediction"
 
 
 def _sigma_S(loop: Any) -> np.ndarray:
@@ -396,7 +402,8 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
                      rho: float = 1e6, pzt_weight: float = 1.0, weights: Literal["relative", "absolute"] = "relative",
                      layer_sigmas: float = DEFAULT_LAYER_SIGMAS, phi: Any = None, switching: str = "sat",
                      directions: Any = "auto", metric: str = "reachability", evaluate_on: Any = None,
-                     spectrum: bool = False, name: str = "dual-stage DVSC") -> DualDvscDesign:
+                     spectrum: bool = False, name: str = "dual-stage DVSC",
+                     observer: str = "prediction") -> DualDvscDesign:
     """The multi-input qLTR DVSC design (module docstring, step 4) with its nominal analysis.
 
     Parameters
@@ -427,6 +434,10 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     spectrum : bool
         Keep the PES spectrum in ``analysis.pes``.
     name : str
+    observer : {"prediction", "current"}
+        The law on the predicted estimate ``x_hat(k|k-1)`` with ``H = target.H``
+        (:func:`~dvsc.design.multi_implemented.multi_implemented_controller`) or on the current one
+        ``x_hat(k|k)`` with ``M = target.M`` (:func:`~dvsc.pipeline.dual_current.current_dvsc_controller`).
 
     Returns
     -------
@@ -447,26 +458,35 @@ def design_dual_dvsc(plant: Any, target: TargetDesign, *, setup: ServoSetup, alp
     >>> bool(np.allclose(d.parameters.phi, 4.0 * d.sigma_S))
     True
     """
+    if observer not in OBSERVERS:
+        raise InputError(f"observer must be one of {', '.join(OBSERVERS)}; got {observer!r}")
     A, B, Ch = plant.A, plant.B, plant.head
     R = _input_weight(plant, target, pzt_weight, weights)
     hd = multi_lqr_hyperplane(A, B, as_positive(rho, "rho") * Ch.T @ Ch, alphas, R=R, directions=directions,
                               metric=metric, dt=plant.ts)
     al = hd.alphas
     ls = as_positive(layer_sigmas, "layer_sigmas")
+
+    def build(p: Any) -> Any:
+        if observer == "current":
+            return current_dvsc_controller((A, B, Ch), hd.G, K=p.K, phi=p.phi, M=target.M, ts=plant.ts,
+                                           switching=switching, names=("vcm", "pzt"), name=name)
+        return multi_implemented_controller((A, B, Ch), hd.G, K=p.K, phi=p.phi, H=target.H, ts=plant.ts,
+                                            switching=switching, names=("vcm", "pzt"), name=name)
+
     trial = solve_multi_constraints(alpha=al, dt=plant.ts, phi=1.0)
-    k1 = multi_implemented_controller((A, B, Ch), hd.G, K=trial.K, phi=trial.phi, H=target.H, ts=plant.ts,
-                                      switching=switching, names=("vcm", "pzt"), name=name)
+    k1 = build(trial)
     ev = plant if evaluate_on is None else evaluate_on
-    loop = dual_loop(ev, k1, disturbances=setup.disturbances)
+    loop = dual_loop(ev, loop_view(k1), disturbances=setup.disturbances)
     sig = _sigma_S(loop) if loop.stable else np.full(2, math.nan)
     if phi is None:
         ph = ls * sig if loop.stable else trial.phi
     else:
         ph = phi
     params = solve_multi_constraints(alpha=al, dt=plant.ts, phi=np.broadcast_to(np.asarray(ph, float), (2,)).copy())
-    k = multi_implemented_controller((A, B, Ch), hd.G, K=params.K, phi=params.phi, H=target.H, ts=plant.ts,
-                                     switching=switching, names=("vcm", "pzt"), name=name)
-    an = mimo_analysis(dual_loop(ev, k, disturbances=setup.disturbances), name=name, track_pitch=setup.track_pitch,
-                       output=setup.output, combine=setup.combine, spectrum=spectrum)
+    k = build(params)
+    an = mimo_analysis(dual_loop(ev, loop_view(k), disturbances=setup.disturbances), name=name,
+                       track_pitch=setup.track_pitch, output=setup.output, combine=setup.combine, spectrum=spectrum)
     tc = None if target.crossover is None else target.crossover / (2 * math.pi)
-    return DualDvscDesign(al, float(rho), float(pzt_weight), R, weights, tc, ls, sig, params, an, hd, k, target, plant)
+    return DualDvscDesign(al, float(rho), float(pzt_weight), R, weights, tc, ls, sig, params, an, hd, k, target, plant,
+                          observer)

@@ -35,6 +35,7 @@ from ..design.dual_baseline import tune_dual_baseline
 from ..errors import DvscError
 from .dual import (DEFAULT_FLOORS, DEFAULT_INTEGRATOR_HZ, DEFAULT_LAYER_SIGMAS, DEFAULT_NOTCH_DB,
                    DEFAULT_STROKE_FRACTION, design_dual_dvsc, dual_blocks, dual_target)
+from .dual_current import loop_view
 from .dual_family import evaluate_dual_family
 from .dual_search import feasibility, search_dual_baseline, search_dual_dvsc
 from .dual_sim import simulate_dual
@@ -79,6 +80,8 @@ class DualSettings(Result):
     notch_margin_db : float or None
     relax : bool
         Relax the choice when nothing passes on every member (:mod:`dvsc.pipeline.dual_search`).
+    observers : tuple of str
+        The DVSC's observer forms searched (``"prediction"``, ``"current"``: :mod:`dvsc.pipeline.dual_current`).
 
     Examples
     --------
@@ -105,13 +108,15 @@ class DualSettings(Result):
     baseline_phase_margin_deg: float = 40.0
     notch_margin_db: float | None = None
     relax: bool = True
+    observers: tuple = ("prediction",)
 
     def dvsc_kwargs(self) -> dict:
         """Keyword arguments of :func:`~dvsc.pipeline.dual_search.search_dual_dvsc`."""
         return dict(crossovers_hz=self.crossovers_hz, pzt_noises=self.pzt_noises, pzt_weights=self.pzt_weights,
                     rhos=self.rhos, alphas=self.alphas, layer_sigmas=self.layer_sigmas, switching=self.switching,
                     notch_depth_db=self.notch_depth_db, integrator_hz=self.integrator_hz, weights=self.weights,
-                    floors=self.floors, stroke_fraction=self.stroke_fraction, relax=self.relax)
+                    floors=self.floors, stroke_fraction=self.stroke_fraction, relax=self.relax,
+                    observers=self.observers)
 
     def baseline_kwargs(self) -> dict:
         """Keyword arguments of :func:`~dvsc.pipeline.dual_search.search_dual_baseline`."""
@@ -137,7 +142,7 @@ def _finish(plant: Any, setup: ServoSetup, settings: DualSettings, d: Any, b: An
     say("analysing the nominal loops")
     nominal, responses = {}, {}
     for c, (pl, k) in ctrls.items():
-        loop = dual_loop(pl, k, disturbances=setup.disturbances)
+        loop = dual_loop(pl, loop_view(k), disturbances=setup.disturbances)
         nominal[c] = mimo_analysis(loop, name=c, track_pitch=setup.track_pitch, output=setup.output,
                                    combine=setup.combine, spectrum=True)
         responses[c] = dual_responses(loop, _grid(plant.ts) if freq_hz is None else freq_hz)
@@ -220,11 +225,13 @@ def choice_of(design: "DualStageDesign") -> dict:
     Returns
     -------
     dict
-        ``{"dvsc": {crossover_hz, pzt_noise, rho, pzt_weight, alphas}, "baseline": {vcm_crossover_hz,
-        pzt_crossover_hz}}``.
+        ``{"dvsc": {crossover_hz, pzt_noise, rho, pzt_weight, alphas[, observer]}, "baseline": {vcm_crossover_hz,
+        pzt_crossover_hz}}`` (``observer`` only when it is not the default ``"prediction"``: the choices of
+        files without the key stay as they were).
     """
     d, b = design.dvsc_search.best_point, design.baseline_search.best_point
-    return {"dvsc": {k: d[k] for k in ("crossover_hz", "pzt_noise", "rho", "pzt_weight", "alphas")},
+    extra = {"observer": d["observer"]} if d.get("observer", "prediction") != "prediction" else {}
+    return {"dvsc": {**{k: d[k] for k in ("crossover_hz", "pzt_noise", "rho", "pzt_weight", "alphas")}, **extra},
             "baseline": {k: b[k] for k in ("vcm_crossover_hz", "pzt_crossover_hz")}}
 
 
@@ -239,8 +246,8 @@ def redesign(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict
     settings : DualSettings
         For the blocks, weights, layer and switching.
     choice : dict
-        ``{"dvsc": {crossover_hz, pzt_noise, rho, pzt_weight, alphas}, "baseline": {vcm_crossover_hz,
-        pzt_crossover_hz}}``.
+        ``{"dvsc": {crossover_hz, pzt_noise, rho, pzt_weight, alphas[, observer]}, "baseline": {vcm_crossover_hz,
+        pzt_crossover_hz}}`` (no ``observer``: ``"prediction"``).
 
     Returns
     -------
@@ -268,7 +275,8 @@ def redesign(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict
     pl = plant.with_input_blocks(*blocks) if any(blocks) else plant
     tg = dual_target(pl, crossover_hz=c["crossover_hz"], pzt_noise=c["pzt_noise"], weights=settings.weights)
     d = design_dual_dvsc(pl, tg, setup=setup, alphas=c["alphas"], rho=c["rho"], pzt_weight=c["pzt_weight"],
-                         weights=settings.weights, layer_sigmas=settings.layer_sigmas, switching=settings.switching)
+                         weights=settings.weights, layer_sigmas=settings.layer_sigmas, switching=settings.switching,
+                         observer=c.get("observer", "prediction"))
     bc = choice["baseline"]
     extra = {} if settings.notch_margin_db is None else {"margin_db": settings.notch_margin_db}
     b = tune_dual_baseline(plant, vcm_crossover_hz=bc["vcm_crossover_hz"], pzt_crossover_hz=bc["pzt_crossover_hz"],
@@ -445,7 +453,8 @@ def dual_sweep(plant: Any, setup: ServoSetup, settings: DualSettings, *, crossov
         Blocks, weights, layer, floors and stroke fraction (``feasible``).
     crossovers_hz, pzt_weights : sequence of float
     fixed : dict, optional
-        ``pzt_noise``, ``rho``, ``alphas`` of every cell (default the first grid values of ``settings``).
+        ``pzt_noise``, ``rho``, ``alphas``, ``observer`` of every cell (default the first grid values of
+        ``settings``).
     progress : callable, optional
 
     Returns
@@ -469,6 +478,8 @@ def dual_sweep(plant: Any, setup: ServoSetup, settings: DualSettings, *, crossov
     """
     say = progress or (lambda s: None)
     fx = {"pzt_noise": settings.pzt_noises[0], "rho": settings.rhos[0], "alphas": list(settings.alphas[0])}
+    if settings.observers[0] != "prediction":
+        fx["observer"] = settings.observers[0]
     fx.update(fixed or {})
     blocks = dual_blocks(plant, notch_depth_db=settings.notch_depth_db, integrator_hz=settings.integrator_hz)
     pl = plant.with_input_blocks(*blocks) if any(blocks) else plant
@@ -486,7 +497,7 @@ def dual_sweep(plant: Any, setup: ServoSetup, settings: DualSettings, *, crossov
             try:
                 d = design_dual_dvsc(pl, tg, setup=setup, alphas=fx["alphas"], rho=fx["rho"], pzt_weight=rw,
                                      weights=settings.weights, layer_sigmas=settings.layer_sigmas,
-                                     switching=settings.switching)
+                                     switching=settings.switching, observer=fx.get("observer", "prediction"))
             except (DvscError, np.linalg.LinAlgError) as exc:
                 failures[f"{i},{j}"] = str(exc).splitlines()[0]
                 continue

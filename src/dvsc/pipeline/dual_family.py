@@ -19,6 +19,7 @@ from .._result import Result
 from .._validate import as_positive
 from ..analysis.mimo import MimoAnalysis, dual_loop, mimo_analysis
 from ..errors import InputError
+from .dual_current import loop_view
 from .servo_parts import ServoSetup, family_figures
 
 __all__ = ["TEMPERATURES", "dual_family", "FAMILY_FIGURES", "DualFamily", "evaluate_dual_family"]
@@ -120,7 +121,7 @@ def evaluate_dual_family(members: Sequence[tuple], controllers: dict, setup: Ser
     ----------
     members : sequence of (name, DualStagePlant)
     controllers : dict
-        Name -> MultiImplementedController or DualBaseline (the nominal designs).
+        Name -> MultiImplementedController, CurrentDvscController or DualBaseline (the nominal designs).
     setup : ServoSetup
     rows : dict, optional
         Precomputed analyses (name -> tuple of MimoAnalysis) instead of computing them.
@@ -150,7 +151,7 @@ def evaluate_dual_family(members: Sequence[tuple], controllers: dict, setup: Ser
     if len(set(names)) != len(names):
         raise InputError(f"member names must be unique; got {names}")
     if rows is None:
-        rows = {c: tuple(mimo_analysis(dual_loop(mp, k, disturbances=setup.disturbances), name=c, member=mn,
+        rows = {c: tuple(mimo_analysis(dual_loop(mp, loop_view(k), disturbances=setup.disturbances), name=c, member=mn,
                                        track_pitch=setup.track_pitch) for mn, mp in members)
                 for c, k in controllers.items()}
     mean, worst, ns, worst_row = family_figures(rows, FAMILY_FIGURES, "gm_db")

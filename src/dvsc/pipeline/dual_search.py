@@ -2,7 +2,8 @@
 
 :func:`search_dual_dvsc` (multi-input qLTR DVSC behind the controller blocks of
 :func:`dvsc.pipeline.dual.dual_blocks`: target crossover, the PZT's target noise, ``rho``, the PZT's
-input weight, alphas) and :func:`search_dual_baseline` (the decoupled PID+notch structure: a grid of
+input weight, alphas, and the observer form of :mod:`dvsc.pipeline.dual_current`) and
+:func:`search_dual_baseline` (the decoupled PID+notch structure: a grid of
 crossover pairs) score every grid point on the nominal plant (:func:`feasibility`: stable, GM and
 PM of the loop broken at the sensor above the floors, peak ``|S|`` below its ceiling, 3-sigma PZT
 displacement at most ``stroke_fraction`` of the stroke), then take the feasible points in order of
@@ -23,6 +24,7 @@ analysed twice.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import product
 from typing import Any, Callable, ClassVar, Sequence
 
 import numpy as np
@@ -34,6 +36,7 @@ from ..design.dual_baseline import DualBaseline, tune_dual_baseline
 from ..errors import DesignError, DvscError
 from .dual import (DEFAULT_FLOORS, DEFAULT_INTEGRATOR_HZ, DEFAULT_LAYER_SIGMAS, DEFAULT_NOTCH_DB,
                    DEFAULT_STROKE_FRACTION, design_dual_dvsc, dual_blocks, dual_target)
+from .dual_current import loop_view
 from .family import MarginFloors
 from .servo_parts import ServoSetup
 
@@ -141,7 +144,7 @@ def _members_rows(obj: Any, ctrl: Any, members: Sequence[tuple], setup: ServoSet
     for mname, mp in members:
         key = (id(obj), mname)
         if key not in cache:
-            cache[key] = mimo_analysis(dual_loop(mp, ctrl, disturbances=setup.disturbances), name=getattr(
+            cache[key] = mimo_analysis(dual_loop(mp, loop_view(ctrl), disturbances=setup.disturbances), name=getattr(
                 ctrl, "name", "controller"), member=mname, track_pitch=setup.track_pitch, output=setup.output,
                 combine=setup.combine)
         a = cache[key]
@@ -191,7 +194,7 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
                      notch_depth_db: float | None = DEFAULT_NOTCH_DB,
                      integrator_hz: float | None = DEFAULT_INTEGRATOR_HZ, weights: str = "relative",
                      layer_sigmas: float = DEFAULT_LAYER_SIGMAS, switching: str = "sat", relax: bool = False,
-                     progress: Any = None) -> DualSearch:
+                     progress: Any = None, observers: Sequence[str] = ("prediction",)) -> DualSearch:
     """The multi-input DVSC of least nominal 3-sigma PES that meets the floors on the nominal plant and every member.
 
     The DVSC is designed and scored behind :func:`~dvsc.pipeline.dual.dual_blocks` (fixed blocks of
@@ -220,6 +223,9 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
         Relax the choice as the module docstring says instead of raising.
     progress : callable, optional
         Called with a short text per target.
+    observers : sequence of {"prediction", "current"}
+        The observer forms searched (:func:`~dvsc.pipeline.dual.design_dual_dvsc`); each point records its
+        ``observer``.
 
     Returns
     -------
@@ -255,21 +261,21 @@ def search_dual_dvsc(plant: Any, setup: ServoSetup, *, crossovers_hz: Sequence[f
             except (DvscError, np.linalg.LinAlgError) as exc:
                 pts.append({**head, "feasible": False, "reason": f"target: {str(exc).splitlines()[0][:200]}"})
                 continue
-            for al in alphas:
-                for rho in rhos:
-                    for rp in pzt_weights:
-                        pt = {**head, "alphas": [float(a) for a in al], "rho": float(rho), "pzt_weight": float(rp)}
-                        try:
-                            d = design_dual_dvsc(plant, tg, setup=setup, alphas=al, rho=rho, pzt_weight=rp,
-                                                 weights=weights, layer_sigmas=layer_sigmas, switching=switching)
-                        except (DvscError, np.linalg.LinAlgError) as exc:
-                            pts.append({**pt, "feasible": False, "reason": str(exc).splitlines()[0][:200]})
-                            continue
-                        why = feasibility(d.analysis, floors, stroke_fraction)
-                        pts.append({**pt, "pes_percent": d.analysis.three_sigma_percent, "stable": d.analysis.stable,
-                                    "feasible": why is None, "reason": why})
-                        if why is None:
-                            cands.append((d.analysis.three_sigma, d, pts[-1]))
+            for al, rho, rp, ob in product(alphas, rhos, pzt_weights, observers):
+                pt = {**head, "alphas": [float(a) for a in al], "rho": float(rho), "pzt_weight": float(rp),
+                      "observer": str(ob)}
+                try:
+                    d = design_dual_dvsc(plant, tg, setup=setup, alphas=al, rho=rho, pzt_weight=rp,
+                                         weights=weights, layer_sigmas=layer_sigmas, switching=switching,
+                                         observer=ob)
+                except (DvscError, np.linalg.LinAlgError) as exc:
+                    pts.append({**pt, "feasible": False, "reason": str(exc).splitlines()[0][:200]})
+                    continue
+                why = feasibility(d.analysis, floors, stroke_fraction)
+                pts.append({**pt, "pes_percent": d.analysis.three_sigma_percent, "stable": d.analysis.stable,
+                            "feasible": why is None, "reason": why})
+                if why is None:
+                    cands.append((d.analysis.three_sigma, d, pts[-1]))
     return _finish(pts, cands, members, setup, floors, stroke_fraction, lambda d: d.controller, "DVSC", relax)
 
 

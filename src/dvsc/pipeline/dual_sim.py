@@ -37,7 +37,10 @@ model asked for), ``max_displacement`` (largest ``|y_p,eff|``, never above the
 stroke). Disturbances are one realization of the models
 (:func:`dvsc.pipeline.servo_sim.realize`). Without a stroke (``stroke=None``)
 the loop is linear for a linear controller and its simulated 3-sigma PES
-matches :func:`dvsc.analysis.mimo.mimo_analysis` (tests/dual). ``pes_aw`` records
+matches :func:`dvsc.analysis.mimo.mimo_analysis` (tests/dual). A DVSC with a current observer
+(:class:`~dvsc.pipeline.dual_current.CurrentDvscController`) runs the same law on ``x_hat(k|k) = x_bar +
+M (y_c - C x_bar)`` (its anti-windup is that of its prediction twin: the compensator depends on the law and
+the model only). ``pes_aw`` records
 ``C xi``, the part of the PES the command limit caused (the rest is the unlimited loop's, as long as the
 end stop does not act beyond the command limit and the model is exact; tests/dual/test_dual_windup.py).
 """
@@ -55,6 +58,7 @@ from .._result import Result
 from .._validate import as_positive, positive_int
 from ..design.multi_implemented import AntiWindup, anti_windup as _anti_windup
 from ..errors import InputError, SimulationError
+from .dual_current import CurrentDvscController
 from .servo_parts import ServoSetup
 from .servo_sim import realize
 
@@ -127,8 +131,40 @@ class DualSimulation(Result):
         return f"{self.controller}: 3-sigma PES {num(self.three_sigma)}{pct}; PZT 3-sigma {num(self.pzt_three_sigma)}{lim}"
 
 
+def _switched(S: np.ndarray, phi: np.ndarray, sw: str) -> np.ndarray:
+    w = S / phi
+    if sw == "sat":
+        return np.clip(w, -1.0, 1.0)
+    if sw == "sgn":
+        return np.sign(S)
+    return w / max(float(np.sqrt(w @ w)), 1.0)
+
+
+def _current_steps(ctrl: CurrentDvscController, linear: bool) -> tuple[Any, Any]:
+    """``(output, update)`` of a current-observer DVSC (:mod:`dvsc.pipeline.dual_current`)."""
+    law = ctrl.law
+    A, Bm, M, Cm = law.A, law.B, ctrl.M[:, 0], ctrl.model_C[0]
+    G, F, K, phi, sw = law.G, law.F, law.K, law.phi, law.switching
+    GIA = G - G @ A
+    GBi = np.linalg.inv(law.GB)
+
+    def out(xk: np.ndarray, ym: float) -> tuple[np.ndarray, np.ndarray]:
+        xh = xk + M * (ym - float(Cm @ xk))
+        S = -(G @ xh)
+        if linear:
+            return -(F @ xh), S
+        return GBi @ (GIA @ xh + K * _switched(S, phi, sw)), S
+
+    def upd(xk: np.ndarray, ym: float, ua: np.ndarray) -> np.ndarray:
+        return A @ (xk + M * (ym - float(Cm @ xk))) + Bm @ ua
+
+    return out, upd
+
+
 def _law_step(ctrl: Any) -> tuple[Any, Any]:
     """``(output, update)`` closures of the controller in applied form (module docstring)."""
+    if isinstance(ctrl, CurrentDvscController):
+        return _current_steps(ctrl, False)
     kind = type(ctrl).__name__
     if kind == "MultiImplementedController":
         law = ctrl.law
@@ -141,14 +177,7 @@ def _law_step(ctrl: Any) -> tuple[Any, Any]:
 
         def out(xk: np.ndarray, ym: float) -> tuple[np.ndarray, np.ndarray]:
             S = -(G @ xk)
-            w = S / phi
-            if sw == "sat":
-                s = np.clip(w, -1.0, 1.0)
-            elif sw == "sgn":
-                s = np.sign(S)
-            else:
-                s = w / max(float(np.sqrt(w @ w)), 1.0)
-            return GBi @ (GIA @ xk + K * s), S
+            return GBi @ (GIA @ xk + K * _switched(S, phi, sw)), S
 
         def upd(xk: np.ndarray, ym: float, ua: np.ndarray) -> np.ndarray:
             return Aa @ xk + H * ym + nB @ ua
@@ -164,11 +193,14 @@ def _law_step(ctrl: Any) -> tuple[Any, Any]:
             return Aa @ xk - Ba[:, 0] * ym + Ba[:, 1] * ua[1]
 
         return out_b, upd_b
-    raise InputError(f"controller must be a MultiImplementedController or a DualBaseline; got {kind}")
+    raise InputError(f"controller must be a MultiImplementedController, a CurrentDvscController or a DualBaseline; "
+                     f"got {kind}")
 
 
 def _linear_step(ctrl: Any) -> tuple[Any, Any]:
     """``(output, update)`` of the controller's linear part (the DVSC inside its layers; a baseline as it is)."""
+    if isinstance(ctrl, CurrentDvscController):
+        return _current_steps(ctrl, True)
     if type(ctrl).__name__ != "MultiImplementedController":
         return _law_step(ctrl)
     Ak, _, _, _ = ctrl.applied_form()
@@ -192,7 +224,7 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
     Parameters
     ----------
     plant : DualStagePlant
-    controller : MultiImplementedController or DualBaseline
+    controller : MultiImplementedController, CurrentDvscController or DualBaseline
     setup : ServoSetup
         Disturbances (``input`` ones enter at the VCM input), track pitch, seed.
     n_steps : int
@@ -266,9 +298,11 @@ def simulate_dual(plant: Any, controller: Any, setup: ServoSetup, *, n_steps: in
         else st / abs(plant.pzt.dc_gain)
     phi = getattr(getattr(controller, "law", None), "phi", None)
     aw = None
-    if type(controller).__name__ == "MultiImplementedController" and math.isfinite(u_max) and anti_windup is not False:
+    dvsc = isinstance(controller, CurrentDvscController) or type(controller).__name__ == "MultiImplementedController"
+    if dvsc and math.isfinite(u_max) and anti_windup is not False:
+        twin = controller.model_twin() if isinstance(controller, CurrentDvscController) else controller
         aw = anti_windup if isinstance(anti_windup, AntiWindup) else \
-            _anti_windup(controller, getattr(plant, "input_blocks", None), limited=1)
+            _anti_windup(twin, getattr(plant, "input_blocks", None), limited=1)
         if aw.limited != 1 or aw.A.shape != controller.law.A.shape:
             raise InputError("anti_windup must be the compensator of this controller's PZT (actuator 1)")
     x = np.zeros(A.shape[0])

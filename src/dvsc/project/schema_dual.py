@@ -185,6 +185,10 @@ def _alpha_pairs(v: Any) -> tuple:
     return v
 
 
+def _one_or_list(v: Any) -> Any:
+    return (v,) if isinstance(v, str) else v
+
+
 @section
 class DualDvscSpec(Checked):
     """``[dvsc]``: the multi-input DVSC of a two-actuator file, a search over its grid (module docstring)."""
@@ -217,6 +221,10 @@ class DualDvscSpec(Checked):
     peak_sensitivity_db: Num = fld(6.0, "peak |S| ceiling", unit="dB")
     relax: Bool = fld(True, "when no grid point meets the floors on every family member: choose among those stable "
                       "on every member, then on the nominal plant alone, and say so (false: an error)")
+    observer: Annotated[tuple[Literal["prediction", "current"], ...], BeforeValidator(_one_or_list),
+                        Field(min_length=1, max_length=2)] = fld(
+        ("prediction",), "the DVSC's observer: 'prediction' (the law on x_hat(k|k-1)), 'current' (on x_hat(k|k): the "
+        "measurement acts in its own sample), or a list of both to search")
 
     def _problems(self) -> list:
         out = []
@@ -225,17 +233,18 @@ class DualDvscSpec(Checked):
         if isinstance(self.crossover_hz, RangeSpec) or self.crossover_hz:
             out += _positive_values("crossover_hz", self.crossover_hz)
         n = math.prod(_count(getattr(self, k)) for k in ("crossover_hz", "pzt_noise", "pzt_weight", "rho")) \
-            * len(self.alphas)
+            * len(self.alphas) * len(self.observer)
         if n > LIMITS["sweep"]:
-            out.append(note((), f"the grid has {n} designs (crossover_hz x pzt_noise x pzt_weight x rho x alphas); at "
-                            f"most {LIMITS['sweep']}"))
+            out.append(note((), f"the grid has {n} designs (crossover_hz x pzt_noise x pzt_weight x rho x alphas x "
+                            f"observer); at most {LIMITS['sweep']}"))
         return out
 
     def grid(self) -> dict:
         """The grid values (built only here, after the sizes were checked)."""
         return {"crossovers_hz": _values(self.crossover_hz, True), "pzt_noises": _values(self.pzt_noise, True),
                 "pzt_weights": _values(self.pzt_weight, True), "rhos": _values(self.rho, True),
-                "alphas": tuple(tuple(float(a) for a in p) for p in self.alphas)}
+                "alphas": tuple(tuple(float(a) for a in p) for p in self.alphas),
+                "observers": tuple(dict.fromkeys(self.observer))}
 
 
 @section
