@@ -55,7 +55,7 @@ CASES = [
     ("dvsc.switching", "tanh", "dvsc.switching = 'tanh'"),
     ("dvsc.integrator_hz", 30000.0, "dvsc.integrator_hz = 30000: expected a corner below the Nyquist frequency"),
     ("dvsc.rho", {"start": 1.0, "stop": 1e8, "num": 401}, "dvsc.rho.num = 401"),
-    ("dvsc.crossover_hz", {"start": 1e3, "stop": 3e3, "num": 300}, "the grid has 900 designs"),
+    ("dvsc.crossover_hz", {"start": 1e3, "stop": 3e3, "num": 300}, "the grid has 1800 designs"),  # x 3 x 2 observers
     ("baseline.pzt_crossover_hz", [1000.0], "baseline: no PZT crossover is at least twice a VCM crossover (with the "
                                             "default grid vcm_crossover_hz = fs / (60, 45, 35, 28))"),
     ("baseline.kind", "pid", "baseline.kind = 'pid'"),

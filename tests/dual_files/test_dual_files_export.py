@@ -187,11 +187,34 @@ def test_exported_dual_c_matches_dvsc_simulation(exported, tmp_path):
     assert k["actuators"] == ["vcm", "pzt"] and k["inputs"] == ["y", "r"] and k["settle_steps"] == settle
     assert [len(k["input_blocks"][a]) for a in ("vcm", "pzt")] == [len(b) for b in d.plant.input_blocks]
     assert k["command_limit"] == {"actuator": "pzt", "u_max": chk.plant.stroke / abs(chk.plant.pzt.dc_gain)}
-    aw = anti_windup(d.controller, d.plant.input_blocks)  # the compensator simulate_dual and the C step use
+    aw = anti_windup(_twin(d.controller), d.plant.input_blocks)  # the compensator simulate_dual and the C step use
     assert k["anti_windup"]["actuator"] == "pzt" and np.array_equal(np.array(k["anti_windup"]["A"]), aw.A)
     assert np.array_equal(np.array(k["anti_windup"]["F"]), aw.F) and np.array_equal(k["anti_windup"]["Bu"], aw.Bu)
     assert np.array_equal(np.array(k["anti_windup"]["B"]), d.controller.law.B)
     assert doc["choice"] == json.loads((out / "design" / "design.json").read_text())["choice"]
+
+
+@needs_cc
+def test_exported_prediction_form_matches_too(exported, tmp_path):
+    """The example's search chose the current observer; the prediction form of eq. 2.28 (the other choice of
+    ``[dvsc] observer``) exports and matches dvsc's simulation as well."""
+    _, out, chk, d = exported
+    choice = json.loads((out / "design" / "design.json").read_text())["choice"]
+    assert choice["dvsc"].get("observer") == "current" and type(d.controller).__name__ == "CurrentDvscController"
+    choice["dvsc"]["observer"] = "prediction"
+    dp, _ = redesign(chk.plant, chk.setup, settings_of(chk.spec), choice)
+    k, settle = dp.controller, chk.setup.transient_steps
+    assert type(k).__name__ == "MultiImplementedController"
+    sim = simulate_dual(dp.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, name="DVSC")
+    code = multi_c_code(k, dp.plant.input_blocks, u_max=chk.plant.stroke / abs(chk.plant.pzt.dc_gain),
+                        settle_steps=settle, prefix="ctl")
+    assert "A_HC" in code.source and "M_OBS" not in code.source
+    _check_match(tmp_path, code, chk, k, sim, stroke=chk.plant.stroke, settle=settle, label="prediction form")
+
+
+def _twin(k):
+    """The prediction-form controller whose compensator a current-observer DVSC uses (itself for the prediction form)."""
+    return k.model_twin() if hasattr(k, "model_twin") else k
 
 
 def _aw_rounding(k, blocks, free, u_vcm):
@@ -201,7 +224,7 @@ def _aw_rounding(k, blocks, free, u_vcm):
     ``d`` with it; the compensator carries an error in ``d`` to its VCM command ``v_aw = -F_aw xi`` with at
     most the l1 norm of its impulse response (the l-infinity gain). Two runs: twice that, relative to the VCM
     command's largest value."""
-    aw = anti_windup(k, blocks)
+    aw = anti_windup(_twin(k), blocks)
     eps = np.finfo(float).eps
     n = 1 + sum(np.atleast_2d(b.A).shape[0] for b in blocks[aw.limited] if np.size(b.A))
     gamma = n * eps / (1 - n * eps)
@@ -215,9 +238,8 @@ def _aw_rounding(k, blocks, free, u_vcm):
 @needs_cc
 @pytest.mark.parametrize("case", ["switching", "at-stroke-limit", "small-stroke"])
 def test_exported_dual_c_matches_with_the_law_and_the_limit_active(exported, case, tmp_path):
-    """Layers 0.4x as wide (the law saturates, sat, on ~10 % of the steps), a stroke 0.41x the example's (the end
-    stop and the command limit act on a few steps; before the anti-windup much less and this loop no longer
-    recovered), or a stroke half the unlimited loop's PZT 3-sigma (0.18x the example's: the limit acts on ~15 %
+    """Layers 0.4x as wide (the law saturates, sat, on ~10 % of the steps), a stroke 0.9x the unlimited run's largest
+    PZT displacement (the end stop and the command limit act on a few steps), or a stroke half the unlimited loop's PZT 3-sigma (0.18x the example's: the limit acts on ~15 %
     of the steps and the anti-windup carries the VCM): the C step still matches. In the last case the VCM
     command also carries the compensator's rounding (:func:`_aw_rounding`: bound 1.8e-11 with the law's, measured
     4.6e-12 / 7.5e-12 with long-double / double sums); the PZT command and the position stay within 1e-12."""
@@ -226,15 +248,16 @@ def test_exported_dual_c_matches_with_the_law_and_the_limit_active(exported, cas
     vcm_bound = None
     if case == "switching":
         k = dataclasses.replace(k, law=dataclasses.replace(k.law, phi=k.law.phi * 0.4, K=k.law.K * 0.4))
-    elif case == "at-stroke-limit":
-        stroke = 0.049
     settle = chk.setup.transient_steps
+    if case == "at-stroke-limit":  # 0.9 of the unlimited run's largest PZT displacement: the limit acts now and then
+        free = simulate_dual(d.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, stroke=None)
+        stroke = 0.9 * float(np.max(np.abs(free.pzt)))
     if case == "small-stroke":
         free = simulate_dual(d.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, stroke=None)
         stroke = 0.5 * free.pzt_three_sigma
     u_max = stroke / abs(chk.plant.pzt.dc_gain)
     sim = simulate_dual(d.plant, k, chk.setup, n_steps=STEPS, transient_steps=settle, stroke=stroke, name="DVSC")
-    if case == "small-stroke":
+    if case != "switching":  # the limit acts: the VCM command carries the compensator's rounding too
         vcm_bound = _aw_rounding(k, d.plant.input_blocks, free, sim.u[:, 0])
     code = multi_c_code(k, d.plant.input_blocks, u_max=u_max, settle_steps=settle, prefix="ctl")
     c_u, _, lim = _check_match(tmp_path, code, chk, k, sim, stroke=stroke, settle=settle, label=case,
@@ -297,7 +320,8 @@ def test_exported_dual_law_step_by_step(exported, switching, tmp_path):
     rng = np.random.default_rng(17)
     n = law.A.shape[0]
     X = rng.standard_normal((400, n))
-    W = -(X @ law.G.T) / law.phi
+    E = X - np.outer(X @ k.model_C[0], k.M[:, 0]) if hasattr(k, "M") else X  # the estimates the law sees
+    W = -(E @ law.G.T) / law.phi
     X *= (10.0 ** rng.uniform(-1.0, 1.0, 400) / np.max(np.abs(W), axis=1))[:, None]  # max |S_i / phi_i| in 0.1 .. 10
     X.astype("<f8").tofile(tmp_path / "x.bin")
     run = subprocess.run([str(exe), str(tmp_path / "x.bin"), str(tmp_path / "o.bin")], capture_output=True, timeout=60)
@@ -306,7 +330,13 @@ def test_exported_dual_law_step_by_step(exported, switching, tmp_path):
     GIA, GBi, eps = law.G - law.G @ law.A, np.linalg.inv(law.GB), np.finfo(float).eps
     gamma = lambda m: m * eps / (1 - m * eps)  # noqa: E731
     outside = 0
-    for x, g in zip(X, got):
+    for xi, g in zip(X, got):
+        # the law's estimate: the observer state itself (prediction form), or the current estimate of the
+        # filter form x_hat = x_bar + M (e - C x_bar) with e = y - r = 0 (as dvsc.pipeline.dual_sim computes it)
+        x = xi + k.M[:, 0] * (0.0 - float(k.model_C[0] @ xi)) if hasattr(k, "M") else xi
+        # ... computed to gamma_{n+2} (|x_bar| + |M| |C| |x_bar|) in each run (zero for the prediction form)
+        x_err = gamma(n + 2) * (np.abs(xi) + np.abs(k.M[:, 0]) * (np.abs(k.model_C[0]) @ np.abs(xi))) \
+            if hasattr(k, "M") else np.zeros(n)
         S = -(law.G @ x)
         w = S / law.phi
         sw = {"sat": np.clip(w, -1.0, 1.0), "sgn": np.sign(S), "unit": w / max(float(np.sqrt(w @ w)), 1.0)}[switching]
@@ -314,9 +344,10 @@ def test_exported_dual_law_step_by_step(exported, switching, tmp_path):
         t = GIA @ x + law.K * sw
         v = GBi @ t
         # |S| and |w| are exact to gamma_n |G| |x|; sw to a few ulps more (one division, the unit vector's norm)
-        s_err = gamma(n + 4) * (np.abs(law.G) @ np.abs(x)) / law.phi
+        s_err = (gamma(n + 4) * (np.abs(law.G) @ np.abs(x)) + 2 * np.abs(law.G) @ x_err) / law.phi
         assert np.all(np.abs(g[:2] - sw) <= 2 * s_err + 8 * eps * np.abs(sw)), (g[:2], sw)
-        t_err = gamma(n + 2) * (np.abs(GIA) @ np.abs(x) + np.abs(law.K * sw)) + np.abs(law.K) * np.abs(g[:2] - sw)
+        t_err = gamma(n + 2) * (np.abs(GIA) @ np.abs(x) + np.abs(law.K * sw)) + np.abs(law.K) * np.abs(g[:2] - sw) \
+            + 2 * np.abs(GIA) @ x_err
         v_err = gamma(2) * (np.abs(GBi) @ np.abs(t)) + np.abs(GBi) @ t_err
         assert np.all(np.abs(g[2:] - v) <= 2 * v_err), (g[2:], v, v_err)
     assert 0.2 * len(X) < outside < len(X)  # inside and outside the layers

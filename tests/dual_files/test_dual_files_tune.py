@@ -50,8 +50,9 @@ def test_starts_from_the_design_and_shows_its_numbers(tuner, first, design_json)
     assert tuner.choice == doc["choice"] and tuner.choice_source.startswith("design from")
     s = tuner.initial_settings()
     c = doc["choice"]["dvsc"]
-    assert (s.crossover_hz, s.pzt_noise, s.pzt_weight, s.rho, [s.alpha_vcm, s.alpha_pzt]) == (
-        c["crossover_hz"], c["pzt_noise"], c["pzt_weight"], c["rho"], c["alphas"])
+    assert (s.crossover_hz, s.pzt_noise, s.pzt_weight, s.rho, [s.alpha_vcm, s.alpha_pzt], s.observer) == (
+        c["crossover_hz"], c["pzt_noise"], c["pzt_weight"], c["rho"], c["alphas"], c.get("observer", "prediction"))
+    assert s.observer == "current"  # the example searches both observers; the current one wins (issue 17)
     assert first.error is None and first.feasible and first.warnings == ()
     nom = doc["design"]["nominal"]
     a, b = first.analysis, first.baseline_analysis
@@ -82,6 +83,12 @@ def test_the_design_of_a_setting_is_what_redesign_rebuilds(tuner):
     assert np.array_equal(d.hyperplane.G, ref.hyperplane.G) and np.array_equal(d.parameters.phi, ref.parameters.phi)
     assert d.analysis.three_sigma == ref.analysis.three_sigma and d.analysis.gm_db == ref.analysis.gm_db
     assert base.parameters == tuner.baseline.parameters
+    # the other observer (the prediction form of eq. 2.28): a different controller, again redesign's
+    p = s.replace(observer="prediction" if s.observer == "current" else "current")
+    dp = tuner.design(p)
+    ref, _ = redesign(tuner.plant, tuner.setup, tuner.settings0, {"dvsc": p.point(), "baseline": tuner.choice["baseline"]})
+    assert type(dp.controller).__name__ != type(d.controller).__name__ and dp.observer == p.observer
+    assert dp.analysis.three_sigma == ref.analysis.three_sigma != d.analysis.three_sigma
 
 
 def test_moving_a_setting_changes_the_figures_and_bad_settings_say_why(tuner, first):
@@ -102,11 +109,11 @@ def test_moving_a_setting_changes_the_figures_and_bad_settings_say_why(tuner, fi
     with pytest.raises(InputError, match="unknown family member 'warm'"):
         tuner.member_plant("warm")
     # a setting that misses the floors is shown with the reason and marked in the readout
-    low = tuner.update(s0.replace(crossover_hz=6000.0))  # GM below the 6 dB floor
+    low = tuner.update(s0.replace(crossover_hz=8000.0))  # peak |S| above the 6 dB ceiling
     why = feasibility(low.analysis, tuner.settings0.floors, tuner.settings0.stroke_fraction)
     assert low.error is None and why is not None and not low.feasible, why
-    assert f"below the file's floors: {why}" in low.warnings and why.startswith("GM ")
-    assert "GM / PM at the sensor" in [r[0] for r in low.readout() if r[3]]  # marked red on the page
+    assert f"below the file's floors: {why}" in low.warnings and why.startswith("peak |S| ")
+    assert "peak |S|" in [r[0] for r in low.readout() if r[3]]  # marked red on the page
 
 
 def test_family_table_is_dvsc_designs(tuner, design_json):

@@ -72,7 +72,7 @@ PEAK_CANDIDATE_DB = 1.0
 def _controller(controller: Any, ts: float) -> tuple[tuple, tuple, str]:
     """``((A, B, C, D) with inputs [y_m, r] and outputs [u_vcm, u_pzt, ...]), extra output names, kind)``."""
     kind = type(controller).__name__
-    if kind == "MultiImplementedController":
+    if kind in ("MultiImplementedController", "CurrentDvscController"):  # prediction or current observer
         A, B, C, D = controller.A, controller.B, controller.C, controller.D
         extra, step, k = tuple(controller.outputs[2:]), controller.ts, "dvsc"
     elif kind == "DualBaseline":
@@ -83,7 +83,8 @@ def _controller(controller: Any, ts: float) -> tuple[tuple, tuple, str]:
         A, B, C, D = (np.atleast_2d(np.asarray(x, float)) for x in controller)
         extra, step, k = tuple(f"out{i}" for i in range(2, C.shape[0])), ts, "system"
     else:
-        raise InputError(f"controller must be a MultiImplementedController, a DualBaseline or (A, B, C, D) with "
+        raise InputError(f"controller must be a MultiImplementedController, a CurrentDvscController, a DualBaseline "
+                         f"or (A, B, C, D) with "
                          f"inputs [y_m, r]; got {kind}")
     if B.shape[1] != 2 or C.shape[0] < 2:
         raise InputError(f"the controller needs inputs [y_m, r] and outputs [u_vcm, u_pzt, ...]; got "

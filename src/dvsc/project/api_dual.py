@@ -322,7 +322,8 @@ def sweep_dual_file(path: str | Path, *, out: str | Path | None = None, design: 
     fixed = None
     if block is not None:
         c = block["choice"]["dvsc"]
-        fixed = {"pzt_noise": c["pzt_noise"], "rho": c["rho"], "alphas": c["alphas"]}
+        fixed = {"pzt_noise": c["pzt_noise"], "rho": c["rho"], "alphas": c["alphas"],
+                 "observer": c.get("observer", "prediction")}  # choices of before the observer key: prediction
         say(source)
     sw = spec.sweep
 

@@ -76,6 +76,9 @@ def _choice_table(run: Any) -> Any:
                                                                  f"{[num(x) for x in k.parameters.phi]}, "
                                                                  f"{[num(x) for x in k.parameters.K]}"],
             ["DVSC: sigma_S per channel (phi = layer_sigmas sigma_S)", str([num(x) for x in k.sigma_S])],
+            ["DVSC: observer", f"{getattr(k, 'observer', 'prediction')} (the law on "
+                               + ("x_hat(k|k), the filter form" if getattr(k, "observer", "prediction") == "current"
+                                  else "x_hat(k|k-1), the prediction form of eq. 2.28") + ")"],
             ["DVSC: controller blocks", ", ".join(x.name for blocks in k.plant.input_blocks for x in blocks) or "none"],
             ["DVSC: chosen at level", f"{d.dvsc_search.level} ({d.dvsc_search.n_feasible}/{len(d.dvsc_search.points)} "
                                       "nominal grid points feasible)"],
@@ -149,7 +152,8 @@ def write_dual_design(run: Any, out: str | Path, cache_block: dict) -> Path:
                               "end stop.", cls="small"),
                   H.heading("Chosen designs"), _choice_table(run),
                   H.heading("DVSC search (nominal plant)"),
-                  _points_table(d.dvsc_search.points, ("crossover_hz", "pzt_noise", "pzt_weight", "rho", "alphas")),
+                  _points_table(d.dvsc_search.points, ("crossover_hz", "pzt_noise", "pzt_weight", "rho", "alphas",
+                                                       "observer")),
                   H.heading("Baseline search (nominal plant)"),
                   _points_table(d.baseline_search.points, ("vcm_crossover_hz", "pzt_crossover_hz"))]
         if d.family is not None:

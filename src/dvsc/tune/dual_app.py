@@ -7,7 +7,7 @@ then the family table).
 
 Models that tests and users address by name: the sliders ``crossover_log10``,
 ``pzt_noise_log10``, ``pzt_weight_log10``, ``rho_log10``, ``alpha_vcm``,
-``alpha_pzt``, ``layer_sigmas``; the select ``member``; ``save_path``,
+``alpha_pzt``, ``layer_sigmas``; the selects ``observer``, ``member``; ``save_path``,
 ``overwrite``, ``save``; the texts ``status`` (tags as :mod:`dvsc.tune.jobs`
 says), ``readout``, ``warnings``, ``family_status``, ``save_status``; the
 figures ``fig_sensitivity``, ``fig_loops``, ``fig_pes_cumulative``,
@@ -87,6 +87,8 @@ class DualTunerApp(PageJobs):
                                   title="alpha PZT channel")
         w["layer_sigmas"] = m.Slider(start=0.5, end=10.0, step=0.1, value=init.layer_sigmas, name="layer_sigmas",
                                      width=280, title="boundary layer per channel (sigmas of its S)")
+        w["observer"] = m.Select(title="observer: the law on x_hat(k|k-1) or on the current x_hat(k|k)",
+                                 value=init.observer, options=["prediction", "current"], name="observer", width=280)
         w["member"] = m.Select(title="plant (family member)", value=NOMINAL, options=[NOMINAL, *s.members],
                                name="member", width=280)
         w["save_path"] = m.TextInput(title="save as (a relative path is next to the file)",
@@ -102,7 +104,7 @@ class DualTunerApp(PageJobs):
                                                        ("rho_log10", init.rho))}
         self._titles()
         for k in ("crossover_log10", "pzt_noise_log10", "pzt_weight_log10", "rho_log10", "alpha_vcm", "alpha_pzt",
-                  "layer_sigmas", "member"):
+                  "layer_sigmas", "observer", "member"):
             w[k].on_change("value", self._changed)
         w["save"].on_click(self._save)
 
@@ -164,7 +166,7 @@ class DualTunerApp(PageJobs):
             f"{s.plant.n} states, ts = {s.plant.ts:g} s). Start: {html.escape(src)}; the baseline (crossovers VCM "
             f"{num(b['vcm_crossover_hz'])} Hz, PZT {num(b['pzt_crossover_hz'])} Hz) stays as chosen."))
         controls = layouts.column(w["crossover_log10"], w["pzt_noise_log10"], w["pzt_weight_log10"], w["rho_log10"],
-                                  w["alpha_vcm"], w["alpha_pzt"], w["layer_sigmas"], w["member"],
+                                  w["alpha_vcm"], w["alpha_pzt"], w["layer_sigmas"], w["observer"], w["member"],
                                   m.Div(text="<hr>", width=280), w["save_path"], w["overwrite"], w["save"],
                                   w["save_status"], width=300)
         plots = layouts.column(layouts.row(f_s, f_l), layouts.row(f_c, f_p), layouts.row(m.Div(width=PLOT_W), f_z))
@@ -191,7 +193,8 @@ class DualTunerApp(PageJobs):
             crossover_hz=self._log("crossover_log10"), pzt_noise=self._log("pzt_noise_log10"),
             pzt_weight=self._log("pzt_weight_log10"), rho=self._log("rho_log10"),
             alpha_vcm=round(float(w["alpha_vcm"].value), DECIMALS), alpha_pzt=round(float(w["alpha_pzt"].value), DECIMALS),
-            layer_sigmas=round(float(w["layer_sigmas"].value), DECIMALS), member=w["member"].value)
+            layer_sigmas=round(float(w["layer_sigmas"].value), DECIMALS), observer=w["observer"].value,
+            member=w["member"].value)
 
     def _changed(self, attr: str, old: Any, new: Any) -> None:
         self._titles()

@@ -167,14 +167,14 @@ class DualTuneSession:
             The design steps refuse the setting (the update shows the reason).
         """
         st = self.settings0
-        key = (s.crossover_hz, s.pzt_noise, s.pzt_weight, s.rho, s.alpha_vcm, s.alpha_pzt, s.layer_sigmas)
+        key = (s.crossover_hz, s.pzt_noise, s.pzt_weight, s.rho, s.alpha_vcm, s.alpha_pzt, s.layer_sigmas, s.observer)
 
         def make() -> Any:
             tg = self._target(s)
             return design_dual_dvsc(self.design_plant, tg, setup=self.setup, alphas=(s.alpha_vcm, s.alpha_pzt),
                                     rho=s.rho, pzt_weight=s.pzt_weight, weights=st.weights,
                                     layer_sigmas=s.layer_sigmas, switching=st.switching, spectrum=True,
-                                    name=CONTROLLERS[0])
+                                    name=CONTROLLERS[0], observer=s.observer)
 
         return self._designs.get(key, make)
 
@@ -229,7 +229,7 @@ class DualTuneSession:
             r = dual_responses(dual_loop(bp, d.controller, disturbances=self.setup.disturbances), self.freq_hz)
         else:
             akey = (s.crossover_hz, s.pzt_noise, s.pzt_weight, s.rho, s.alpha_vcm, s.alpha_pzt, s.layer_sigmas,
-                    s.member)
+                    s.observer, s.member)
             a, r = self._analyses.get(akey, lambda: self._analysis(bp, d.controller, CONTROLLERS[0], s.member))
         tm["analysis"] = time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -315,7 +315,7 @@ class DualTuneSession:
         b = self.choice["baseline"]
         text = (f"target crossover {num(s.crossover_hz)} Hz, PZT noise {num(s.pzt_noise)}, PZT weight "
                 f"{num(s.pzt_weight)}, rho = {s.rho:g}, alphas {s.alpha_vcm:g} / {s.alpha_pzt:g}, layers "
-                f"{s.layer_sigmas:g} sigma; baseline crossovers {num(b['vcm_crossover_hz'])} / "
+                f"{s.layer_sigmas:g} sigma, observer {s.observer}; baseline crossovers {num(b['vcm_crossover_hz'])} / "
                 f"{num(b['pzt_crossover_hz'])} Hz.")
         return write_design(self.path, path, self.document(s), text, parse_dual_design, overwrite=overwrite)
 

@@ -44,6 +44,9 @@ class DualTuneSettings:
         Preset sliding eigenvalues of the two channels, in (-1, 0).
     layer_sigmas : float
         Boundary layer of each channel in standard deviations of its sliding variable.
+    observer : {"prediction", "current"}
+        The law on ``x_hat(k|k-1)`` (eq. 2.28) or on the current estimate ``x_hat(k|k)``
+        (:mod:`dvsc.pipeline.dual_current`).
     member : str
         The family member shown (:data:`NOMINAL`: the file's plant).
 
@@ -61,6 +64,7 @@ class DualTuneSettings:
     alpha_vcm: float
     alpha_pzt: float
     layer_sigmas: float
+    observer: str = "prediction"
     member: str = NOMINAL
 
     def replace(self, **kw: Any) -> "DualTuneSettings":
@@ -77,8 +81,11 @@ class DualTuneSettings:
 
     def point(self) -> dict:
         """The DVSC's parameters as :func:`dvsc.pipeline.dual_design.choice_of` writes them."""
-        return {"crossover_hz": float(self.crossover_hz), "pzt_noise": float(self.pzt_noise), "rho": float(self.rho),
-                "pzt_weight": float(self.pzt_weight), "alphas": [float(self.alpha_vcm), float(self.alpha_pzt)]}
+        out = {"crossover_hz": float(self.crossover_hz), "pzt_noise": float(self.pzt_noise), "rho": float(self.rho),
+               "pzt_weight": float(self.pzt_weight), "alphas": [float(self.alpha_vcm), float(self.alpha_pzt)]}
+        if self.observer != "prediction":  # as choice_of writes it (choices of before the key load unchanged)
+            out["observer"] = self.observer
+        return out
 
     @classmethod
     def of_choice(cls, choice: dict, layer_sigmas: float) -> "DualTuneSettings":
@@ -94,8 +101,11 @@ class DualTuneSettings:
             a = [float(x) for x in c["alphas"]]
             if len(a) != 2:
                 raise ValueError
+            obs = c.get("observer", "prediction")
+            if not isinstance(obs, str):
+                raise ValueError
             return cls(float(c["crossover_hz"]), float(c["pzt_noise"]), float(c["pzt_weight"]), float(c["rho"]),
-                       a[0], a[1], float(layer_sigmas))
+                       a[0], a[1], float(layer_sigmas), obs)
         except (KeyError, TypeError, ValueError):
             raise InputError(f"expected the choice of a two-actuator design ({{'dvsc': {{crossover_hz, pzt_noise, "
                              f"rho, pzt_weight, alphas}}, 'baseline': ...}}); got {choice!r:.200}") from None
@@ -126,14 +136,16 @@ def dual_settings_document(source: dict, s: DualTuneSettings, baseline: dict) ->
     >>> src = {"dvsc": {"crossover_hz": [2000.0, 3000.0], "rho": [1e6]}, "baseline": {"kind": "decoupled"}}
     >>> d = dual_settings_document(src, DualTuneSettings(2500.0, 1.0, 0.1, 1e7, -0.5, -0.6, 4.0),
     ...                            {"vcm_crossover_hz": 800.0, "pzt_crossover_hz": 2500.0})
-    >>> d["dvsc"]["crossover_hz"], d["dvsc"]["alphas"], d["baseline"]["vcm_crossover_hz"], src["dvsc"]["rho"]
-    ([2500.0], [[-0.5, -0.6]], [800.0], [1000000.0])
+    >>> d["dvsc"]["crossover_hz"], d["dvsc"]["alphas"], d["dvsc"]["observer"], d["baseline"]["vcm_crossover_hz"]
+    ([2500.0], [[-0.5, -0.6]], ['prediction'], [800.0])
+    >>> src["dvsc"]["rho"]  # the original is not changed
+    [1000000.0]
     """
     doc = copy.deepcopy(source)
     d = doc.setdefault("dvsc", {})
     d.update(crossover_hz=[float(s.crossover_hz)], pzt_noise=[float(s.pzt_noise)], pzt_weight=[float(s.pzt_weight)],
              rho=[float(s.rho)], alphas=[[float(s.alpha_vcm), float(s.alpha_pzt)]],
-             layer_sigmas=float(s.layer_sigmas))
+             layer_sigmas=float(s.layer_sigmas), observer=[s.observer])
     b = doc.setdefault("baseline", {})
     b.update(vcm_crossover_hz=[float(baseline["vcm_crossover_hz"])],
              pzt_crossover_hz=[float(baseline["pzt_crossover_hz"])])

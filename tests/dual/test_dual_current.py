@@ -129,6 +129,8 @@ def test_design_file_key():
     from dvsc.project.api import check_file
     from dvsc.project.build_dual import settings_of
 
-    assert settings_of(check_file(ROOT / "examples" / "dual_stage.toml").spec).observers == ("prediction",)
-    new = settings_of(check_file(ROOT / "examples" / "dual_stage_h27.toml").spec)
+    from dvsc.project.schema_dual import EXAMPLE_DUAL, parse_dual_design
+
+    assert settings_of(parse_dual_design(EXAMPLE_DUAL, "d.toml")).observers == ("prediction",)  # the default
+    new = settings_of(check_file(ROOT / "examples" / "dual_stage.toml").spec)
     assert new.observers == ("current", "prediction") and new.dvsc_kwargs()["observers"] == new.observers
