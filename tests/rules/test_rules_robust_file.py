@@ -77,10 +77,10 @@ def test_resonant_drive_robust_example_beats_the_pid_on_every_member(tmp_path):
         assert r["simulated_three_sigma"] == pytest.approx(r["three_sigma"], rel=0.05), r["member"]
 
 
-def test_simulate_says_it_runs_the_dvsc_section_not_the_rules_design():
-    """``dvsc simulate`` runs the [dvsc] / [hyperplane] design (the cache holds no rules design): it says so."""
+def test_simulate_runs_the_rules_design_and_says_so():
+    """``dvsc simulate`` on a [rules] file runs the controller ``dvsc design`` scores (tests/rules/test_rules_h28_*)."""
     from dvsc.project.api import simulate_file
 
     r = simulate_file(Path(__file__).resolve().parents[2] / "examples" / "rhp_zero_rules.toml")
-    assert "not the [rules] design that dvsc design scores" in r.design_source
-    assert "not the [rules] design" in r.summary().splitlines()[0]
+    assert "[rules] (issue 11) controller that dvsc design scores and dvsc export writes" in r.design_source
+    assert "[dvsc] / [hyperplane] design" not in r.summary().splitlines()[0]

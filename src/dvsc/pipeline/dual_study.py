@@ -133,7 +133,8 @@ def _single_stage(plant: Any, members: Sequence[tuple], setup: ServoSetup, cross
 
 
 #: The study's DVSC grid (the example file's, examples/dual_stage.toml).
-STUDY_SETTINGS = DualSettings(crossovers_hz=(2000.0, 2500.0, 3000.0), pzt_noises=(0.3, 1.0, 3.0))
+STUDY_SETTINGS = DualSettings(crossovers_hz=(2000.0, 2500.0, 3000.0), pzt_noises=(0.3, 1.0, 3.0),
+                              observers=("current", "prediction"))  # as examples/dual_stage.toml
 #: The quick grid (tests): one point of each search.
 QUICK_SETTINGS = DualSettings(crossovers_hz=(2000.0,), pzt_noises=(0.3,), baseline_vcm_hz=(800.0,),
                               baseline_pzt_hz=(2500.0,))

@@ -339,7 +339,9 @@ def _design(chk: CheckResult, key: str, *, out: Any, family: bool, say: Callable
     if out is not None:
         from .output import write_design  # drawing imports matplotlib
 
-        block = cache.pack(key, target, run.design.rho, run.design.G, run.design.F)
+        from .rules_cache import design_entry
+
+        block = cache.pack(key, target, run.design.rho, run.design.G, run.design.F, design_entry(run, family=family))
         write_design(run, out, block)
         cache.store(out, key, block)
     return run
@@ -372,7 +374,8 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
                   design: str | Path | None = None, progress: Progress = None, method: str = "kernel") -> SimulationRun:
     """``dvsc simulate FILE --out DIR``: the file's scenarios under the chosen design.
 
-    The design is reused from ``out/.cache`` (or ``design``) when it was computed for this very file.
+    The design is reused from ``out/.cache`` (or ``design``) when it was computed for this very file. With
+    ``[rules]`` the DVSC is the rules' controller (:func:`dvsc.project.servo_simulate.rules_scenarios`).
 
     Parameters
     ----------
@@ -433,29 +436,28 @@ def simulate_file(path: str | Path, *, out: str | Path | None = None, scenarios:
 
         unique_names(names, ext=".png")  # file names are valid before any work (collisions are only suffixed)
     from .. import pipeline as P  # design-time only
+    from .servo_simulate import rules_scenarios, servo_scenarios  # design-time only
 
-    target, rho, G, _, source = _reuse(chk, key, out=out, design=design, say=say, hyperplane=True)
-    observer = _observer(chk, target)
-    runs = []
-    for nm in names:
-        if spec.scenario(nm).kind == "track-following":
-            continue
-        say(f"simulating {nm}")
-        runs.append(P.run_scenario(scenario_of(spec.scenario(nm)), chk.plant, observer, G, chk.parameters,
-                                   switching=spec.dvsc.switching, feedforward=spec.observer.feedforward, method=method))
-    servo_runs: tuple = ()
-    if chk.servo is not None:
-        from .servo_simulate import servo_scenarios  # design-time only
-
-        servo_runs = servo_scenarios(chk, G, observer, names, say)
+    if spec.rules is not None:  # THE DVSC of the file is the [rules] one (dvsc design scores it, export writes it)
+        rho, G, runs, servo_runs, source = rules_scenarios(chk, key, names, out=out, design=design, say=say,
+                                                           method=method)
+    else:
+        target, rho, G, _, source = _reuse(chk, key, out=out, design=design, say=say, hyperplane=True)
+        observer = _observer(chk, target)
+        runs = []
+        for nm in names:
+            if spec.scenario(nm).kind == "track-following":
+                continue
+            say(f"simulating {nm}")
+            runs.append(P.run_scenario(scenario_of(spec.scenario(nm)), chk.plant, observer, G, chk.parameters,
+                                       switching=spec.dvsc.switching, feedforward=spec.observer.feedforward,
+                                       method=method))
+        servo_runs = servo_scenarios(chk, G, observer, names, say) if chk.servo is not None else ()
     collisions: tuple = ()
     if out is not None:
         from .._fs import unique_names
 
         collisions = tuple(unique_names(names, ext=".png").collisions)
-    if spec.rules is not None:  # say so: dvsc design scores (and dvsc export writes) the [rules] design instead
-        source += ("; simulated: the file's [dvsc] / [hyperplane] design, not the [rules] design that dvsc design "
-                   "scores and dvsc export writes")
     res = SimulationRun(spec, rho, G, tuple(runs), source, spec.plant.input_unit, collisions, servo_runs)
     if out is not None:
         from .output import write_simulation  # drawing imports matplotlib

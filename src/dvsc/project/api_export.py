@@ -15,9 +15,11 @@ builds it: :func:`dvsc.project.rules_run.rules_design` (on the file's
 ``[family]`` members, as ``dvsc design`` without ``--no-family``), then the
 plain rules design as implemented, or with ``[rules] robust = true`` the
 robust design's controller (reduced design model, automatic notches, possibly
-the current estimator of eq. 3.23). The design cache holds no rules design,
-so it is computed (about a minute for a robust example); ``controller.json``
-says which design was exported (``"design"``).
+the current estimator of eq. 3.23). That controller is reused from
+``DIR/.cache`` (or ``--design design.json``) when ``dvsc design`` or an earlier
+``simulate`` / ``export`` stored it for this very file, else designed (about a
+minute for a robust example) and stored (:mod:`dvsc.project.rules_cache`);
+``controller.json`` says which design was exported (``"design"``).
 """
 
 from __future__ import annotations
@@ -29,14 +31,12 @@ from typing import Any
 from .._fs import check_out_dir, dump_json
 from .._result import Result
 from ..errors import InputError
+from .rules_cache import ROBUST_RULES, RULES
 
 __all__ = ["ExportResult", "export_file", "FORMATS", "RULES", "ROBUST_RULES"]
 
 #: Export formats.
 FORMATS = ("c",)
-#: ``controller.json``'s ``"design"`` of a file with ``[rules]`` (``robust = false`` / ``true``).
-RULES = "[rules] (issue 11)"
-ROBUST_RULES = "[rules] robust = true (reduced design model, automatic notches)"
 
 
 @dataclass(frozen=True, repr=False)
@@ -57,6 +57,8 @@ class ExportResult(Result):
     design : str
         Empty for the file's ``[dvsc]`` / ``[hyperplane]`` / ``[observer]`` design, else
         :data:`RULES` or :data:`ROBUST_RULES`.
+    notes : tuple of str
+        Why a stored ``[rules]`` controller was not used.
 
     Examples
     --------
@@ -70,12 +72,13 @@ class ExportResult(Result):
     controller: Any = field(repr=False, metadata={"json": False})
     design_source: str = "computed"
     design: str = ""
+    notes: tuple = ()
 
     def summary(self) -> str:
-        """One line: what was written."""
+        """One line: what was written (and a line per note)."""
         of = f" of {self.design}" if self.design else ""
-        return (f"{self.file}: exported the DVSC controller{of} as {self.format} ({self.design_source} design): "
-                f"{', '.join(self.files)}")
+        return "\n".join([f"{self.file}: exported the DVSC controller{of} as {self.format} ({self.design_source} "
+                          f"design): {', '.join(self.files)}"] + [f"note: {n}" for n in self.notes])
 
 
 def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix: str = "dvsc",
@@ -92,7 +95,7 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
     prefix : str
         C identifier of the generated functions and types.
     design : str or Path, optional
-        A ``design.json`` of this file (its design is reused; with ``[rules]`` only checked to match the file).
+        A ``design.json`` of this file (its design is reused, with ``[rules]`` its rules controller).
     progress : callable, optional
 
     Returns
@@ -133,14 +136,11 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
     say = progress or (lambda s: None)
     chk, key = api._check(path)
     spec = chk.spec
-    which = ""
+    which, notes = "", ()
     if spec.rules is not None:  # THE DVSC design of the file is the rules' one (as dvsc design scores it)
-        if design is not None:  # it holds no rules design, but a design.json of another file is still an error
-            from . import cache
+        from .rules_cache import obtain
 
-            cache.load(key, design=design, file=spec.path, need_hyperplane=False)
-        k, rho, which = _rules_controller(chk, say)
-        source = "computed"
+        k, rho, which, source, notes = obtain(chk, key, out=out, design=design, say=say)
     else:
         target, rho, G, _, source = api._reuse(chk, key, out=out, design=design, say=say, hyperplane=True)
         observer = api._observer(chk, target)
@@ -161,29 +161,5 @@ def export_file(path: str | Path, *, out: str | Path, format: str = "c", prefix:
         (d / names[2]).write_text(dump_json(doc), encoding="utf-8")
 
     folder = _publish(out, "export", build, spec.name)
-    return ExportResult(spec.path, format, tuple(str(folder / n) for n in names), k, source, which)
+    return ExportResult(spec.path, format, tuple(str(folder / n) for n in names), k, source, which, notes)
 
-
-def _rules_controller(chk: Any, say: Any) -> tuple[Any, float, str]:
-    """``(controller, rho, design)`` of a ``[rules]`` file: the DVSC controller that ``dvsc design`` runs.
-
-    The same construction as :func:`dvsc.project.servo_run.servo_design` (``rules`` given), on the family
-    members ``dvsc design`` uses by default.
-    """
-    import dataclasses
-
-    import numpy as np
-
-    from ..pipeline import servo as SV
-    from .build import family_members
-    from .rules_run import rules_design
-
-    spec = chk.spec
-    members = family_members(spec) if spec.family is not None else []
-    say("the file has [rules]: exporting the rules' design (the design cache holds no rules design)")
-    rules = rules_design(chk, members, say)
-    if hasattr(rules, "removed"):  # robust rules: designed on a reduced model, with notches (servo_design)
-        return dataclasses.replace(rules.controller, name="DVSC"), rules.rho, ROBUST_RULES
-    k = SV.dvsc_controller(chk.plant, rules.G, rules.parameters, rules.observer, feedforward=bool(np.any(
-        rules.observer.observer.d_row != 0)), switching=spec.dvsc.switching, setup=chk.servo, name="DVSC")
-    return k, rules.rho, RULES

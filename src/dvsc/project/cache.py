@@ -11,6 +11,12 @@ match the file's.
 
 Floats are stored with ``repr`` precision, so a reused design is bit for bit
 the computed one (tested: the same simulation either way).
+
+A file with ``[rules]`` adds the field ``"rules"``: its implemented DVSC
+controller (:mod:`dvsc.project.rules_cache`), written by ``dvsc design`` and
+by the first ``simulate`` / ``export`` that had to design it. Blocks without
+it (older caches) still load; a block that holds only it has ``"target":
+null``.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ from .._fs import dump_json, write_text_atomic
 from .._json import jsonable
 from ..errors import DesignFileError
 
-__all__ = ["FORMAT", "file_hash", "cache_path", "pack", "unpack", "load", "store"]
+__all__ = ["FORMAT", "file_hash", "cache_path", "pack", "unpack", "load", "store", "load_rules", "store_rules"]
 
 #: Version of the cached block; bump it when its content or meaning changes.
 FORMAT = 1
@@ -45,12 +51,15 @@ def cache_path(out: str | Path, key: str) -> Path:
     return Path(out) / CACHE_DIR / f"design-{key[:16]}.json"
 
 
-def pack(key: str, target: Any, rho: float | None, G: Any, F: Any) -> dict:
-    """The cached block: the file hash, the target filter and the chosen hyperplane."""
+def pack(key: str, target: Any, rho: float | None, G: Any, F: Any, rules: dict | None = None) -> dict:
+    """The cached block: the file hash, the target filter, the chosen hyperplane (and the ``[rules]`` entry)."""
     fields = ("H", "M", "P", "poles", "residual", "G", "Q", "R", "crossover", "requested_crossover", "q_scale")
-    return jsonable({"format": FORMAT, "file_sha256": key, "dvsc": __version__,
-                     "target": {k: getattr(target, k) for k in fields},
-                     "hyperplane": None if G is None else {"rho": rho, "G": G, "F": F}})
+    block = {"format": FORMAT, "file_sha256": key, "dvsc": __version__,
+             "target": {k: getattr(target, k) for k in fields},
+             "hyperplane": None if G is None else {"rho": rho, "G": G, "F": F}}
+    if rules is not None:
+        block["rules"] = rules
+    return jsonable(block)
 
 
 def unpack(block: dict, omega: Any) -> tuple[Any, float | None, Any, Any]:
@@ -128,18 +137,55 @@ def load(key: str, *, out: str | Path | None = None, design: str | Path | None =
     if out is not None:
         p = cache_path(out, key)
         block = _read(p)
-        if block and block.get("file_sha256") == key and block.get("format") == FORMAT:
+        if block and block.get("file_sha256") == key and block.get("format") == FORMAT and block.get("target"):
             if block.get("hyperplane") is not None or not need_hyperplane:
                 return block, f"design reused from {p}"
     return None, "computed"
 
 
 def store(out: str | Path, key: str, block: dict) -> Path:
-    """Write the block to ``out/.cache/`` atomically (an entry that has a hyperplane is not downgraded)."""
+    """Write the block to ``out/.cache/`` atomically; what the entry there holds and the block lacks is kept
+    (a hyperplane is not downgraded to a target alone, a ``[rules]`` controller not dropped)."""
     p = cache_path(out, key)
     old = _read(p)
-    if old and old.get("file_sha256") == key and old.get("hyperplane") is not None and block.get("hyperplane") is None:
-        return p
+    if old and old.get("file_sha256") == key and old.get("format") == FORMAT:
+        new = dict(block)
+        if new.get("hyperplane") is None and old.get("hyperplane") is not None:
+            new["target"], new["hyperplane"] = old.get("target"), old["hyperplane"]
+        for f in ("target", "rules"):
+            if new.get(f) is None and old.get(f) is not None:
+                new[f] = old[f]
+        if new == old:
+            return p
+        block = new
     p.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(p, dump_json(block))
     return p
+
+
+def load_rules(key: str, *, out: str | Path | None = None, design: str | Path | None = None,
+               file: str = "") -> tuple[Any, str, str]:
+    """``(entry, source, problem)``: the stored ``"rules"`` entry for ``key`` (None when there is none).
+
+    ``design`` must match the file (else a :class:`~dvsc.errors.DesignFileError`, as :func:`load`);
+    ``problem`` says why an entry under ``out`` could not be read (empty when there was none or it was read).
+    """
+    if design is not None:
+        block, source = load(key, design=design, file=file, need_hyperplane=False)
+        entry = (block or {}).get("rules")
+        return entry, source, "" if entry is not None else (
+            f"{design} holds no [rules] controller (an older dvsc design, or --no-family): designed again")
+    if out is not None:
+        p = cache_path(out, key)
+        block = _read(p)
+        if block is None:
+            return None, "computed", f"{p} is not a readable design cache: ignored" if p.exists() else ""
+        if block.get("file_sha256") == key and block.get("format") == FORMAT and block.get("rules") is not None:
+            return block["rules"], f"reused from {p}", ""
+    return None, "computed", ""
+
+
+def store_rules(out: str | Path, key: str, entry: dict) -> Path:
+    """Add the ``[rules]`` entry to the block of ``key`` under ``out`` (a block of its own if there is none)."""
+    return store(out, key, jsonable({"format": FORMAT, "file_sha256": key, "dvsc": __version__, "target": None,
+                                     "hyperplane": None, "rules": entry}))

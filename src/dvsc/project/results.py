@@ -358,7 +358,7 @@ class SimulationRun(Result):
     def summary(self) -> str:
         """Readable lines: one per scenario."""
         rho = "" if self.rho is None else f", design rho = {num(self.rho)}"
-        n = len(self.runs) + len({r.scenario for r in self.servo_runs if r.kind == "track-following"})
+        n = len({r.scenario.name for r in self.runs} | {r.scenario for r in self.servo_runs})
         lines = [f"{self.spec.path}: {n} scenario(s){rho} ({self.design_source})"]
         lines += ["  " + self.scenario_line(r) for r in self.runs]
         lines += ["  " + self.servo_line(r) for r in self.servo_runs]

@@ -200,18 +200,14 @@ def servo_design(chk: Any, analysis: Any, observer: Any, *, members: list, say: 
 
     spec, plant, setup = chk.spec, chk.plant, chk.servo
     baseline, notes = _baseline(chk)
-    if rules is not None and hasattr(rules, "removed"):  # robust rules: designed on a reduced model, with notches
-        import dataclasses
+    if rules is not None:  # the construction dvsc simulate and dvsc export reuse (rules_cache)
+        from .rules_cache import controller_of
 
         params = rules.parameters
-        dvsc = dataclasses.replace(rules.controller, name="DVSC")
+        dvsc, _ = controller_of(chk, rules)
         notes.append("the DVSC design is the one of [rules] robust = true (reduced design model, automatic "
-                     "notches), not of [dvsc] / [hyperplane] / [observer]")
-    elif rules is not None:
-        params = rules.parameters
-        dvsc = SV.dvsc_controller(plant, rules.G, params, rules.observer, feedforward=bool(np.any(
-            rules.observer.observer.d_row != 0)), switching=spec.dvsc.switching, setup=setup, name="DVSC")
-        notes.append("the DVSC design is the one of [rules] (issue 11), not of [dvsc] / [hyperplane] / [observer]")
+                     "notches), not of [dvsc] / [hyperplane] / [observer]" if hasattr(rules, "removed") else
+                     "the DVSC design is the one of [rules] (issue 11), not of [dvsc] / [hyperplane] / [observer]")
     else:
         params = chk.parameters
         dvsc = SV.dvsc_controller(plant, analysis.G, params, observer, feedforward=spec.observer.feedforward,
