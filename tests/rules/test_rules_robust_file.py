@@ -84,3 +84,16 @@ def test_simulate_runs_the_rules_design_and_says_so():
     r = simulate_file(Path(__file__).resolve().parents[2] / "examples" / "rhp_zero_rules.toml")
     assert "[rules] (issue 11) controller that dvsc design scores and dvsc export writes" in r.design_source
     assert "[dvsc] / [hyperplane] design" not in r.summary().splitlines()[0]
+
+
+def test_campaign_says_it_runs_the_dvsc_section_not_the_rules_controller(tmp_path):
+    """``dvsc campaign`` on a [rules] file still runs the [dvsc] / [hyperplane] grid: the summary and page say so."""
+    from dvsc.campaign.api import run_campaign
+
+    f = tmp_path / "rules_campaign.toml"
+    src = (Path(__file__).resolve().parents[2] / "examples" / "rhp_zero_rules.toml").read_text(encoding="utf-8")
+    f.write_text(src + '\n[campaign]\nmembers = "nominal"\nseeds = 1\n', encoding="utf-8")
+    r = run_campaign(f, tmp_path / "out", engine="local")
+    want = "not the [rules] controller that dvsc design scores and dvsc simulate / export run"
+    assert want in r.text() and any(want in w for w in r.summary["warnings"])
+    assert want in (tmp_path / "out" / "campaign" / "index.html").read_text(encoding="utf-8")

@@ -108,6 +108,7 @@ class CampaignResult(Result):
                          f"{q(d['worst']['value']) if d['worst'] else '-'}")
         if s.get("unstable") is not None:
             lines.append(f"  not stable: {s['unstable']['runs']} runs ({percent(100 * s['unstable']['fraction'])})")
+        lines += [f"  warning: {w}" for w in s.get("warnings", ())]
         head = s.get("headline")
         by = s.get("factors", {}).get("controller", {}).get(head) if head else None
         for row in by or ():  # a two-actuator campaign: the controllers side by side

@@ -477,8 +477,12 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     u_in = spec.plant.input_unit or "input units"
     units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
              "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
+    warnings = list(_pattern_warning(members))
+    if getattr(spec, "rules", None) is not None:  # say so: design / simulate / export use the [rules] controller
+        warnings.append("the campaign runs the file's [dvsc] / [hyperplane] design (its alpha x rho x phi grid), not "
+                        "the [rules] controller that dvsc design scores and dvsc simulate / export run")
     return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps,
-                        tuple(_pattern_warning(members)))
+                        tuple(warnings))
 
 
 def scenario_of_chunk(common: Common, cid: int) -> RunScenario:
