@@ -63,8 +63,31 @@ CONVENTIONS = ("discrete LTI inside the boundary layer (every |S_i| <= phi_i, or
                "v = (G B)^-1 K (sw(S) - Phi^-1 S); observer x_hat(k+1) = A x_hat + B u_a + H (y - r - C x_hat)")
 
 
+class ControllerSignals:
+    """What every multi-input DVSC controller object answers from its ``A, B, C, D, ts``, signal names and
+    ``law`` (the prediction form here, the current form in :mod:`dvsc.pipeline.dual_current`)."""
+
+    @property
+    def m(self) -> int:
+        """Number of actuators."""
+        return self.law.m  # type: ignore[attr-defined]
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of ``A`` (the controller's own poles)."""
+        return np.linalg.eigvals(self.A)  # type: ignore[attr-defined]
+
+    def statespace(self) -> Any:
+        """The controller inside the layer as a discrete ``control.StateSpace`` with named signals."""
+        import control  # ~1.3 s CPU to import (docs/STATUS.md): only when a system object is asked for
+
+        k: Any = self
+        return control.ss(k.A, k.B, k.C, k.D, k.ts, inputs=list(k.inputs), outputs=list(k.outputs),
+                          states=list(k.states), name=k.name)
+
+
 @dataclass(frozen=True, repr=False)
-class MultiImplementedController(Result):
+class MultiImplementedController(ControllerSignals, Result):
     """The multi-input DVSC controller inside the boundary layer (module docstring).
 
     Attributes
@@ -108,29 +131,12 @@ class MultiImplementedController(Result):
     name: str = "DVSC"
     conventions: str = CONVENTIONS
 
-    @property
-    def m(self) -> int:
-        """Number of actuators."""
-        return self.law.m
-
-    @property
-    def poles(self) -> np.ndarray:
-        """Eigenvalues of ``A`` (the controller's own poles)."""
-        return np.linalg.eigvals(self.A)
-
     def applied_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` with inputs ``[y, r, u_a (m)]`` (the applied plant input) and the same outputs."""
         law, H, Cm = self.law, self.H, self.model_C
         A = law.A - H @ Cm
         B = np.hstack([H, -H, law.B])
         return A, B, self.C.copy(), np.zeros((self.C.shape[0], B.shape[1]))
-
-    def statespace(self) -> Any:
-        """The controller inside the layer as a discrete ``control.StateSpace`` with named signals."""
-        import control  # ~1.3 s CPU to import (docs/STATUS.md): only when a system object is asked for
-
-        return control.ss(self.A, self.B, self.C, self.D, self.ts, inputs=list(self.inputs),
-                          outputs=list(self.outputs), states=list(self.states), name=self.name)
 
 
 def multi_implemented_controller(model: Any, G: Any, *, K: Any, phi: Any, H: Any, switching: str = "sat",

@@ -41,7 +41,7 @@ import numpy as np
 from .._result import Result
 from .._validate import as_matrix, as_system
 from ..design.multi import MultiDvscLaw
-from ..design.multi_implemented import MultiImplementedController
+from ..design.multi_implemented import ControllerSignals, MultiImplementedController
 from ..errors import InputError
 
 __all__ = ["CurrentDvscController", "current_dvsc_controller", "loop_view", "OBSERVERS", "CURRENT_CONVENTIONS"]
@@ -59,7 +59,7 @@ CURRENT_CONVENTIONS = ("discrete LTI inside the boundary layer (every |S_i| <= p
 
 
 @dataclass(frozen=True, repr=False)
-class CurrentDvscController(Result):
+class CurrentDvscController(ControllerSignals, Result):
     """The multi-input DVSC with a current observer, inside the boundary layer (module docstring).
 
     Attributes
@@ -106,16 +106,6 @@ class CurrentDvscController(Result):
     conventions: str = CURRENT_CONVENTIONS
     observer: ClassVar[str] = "current"
 
-    @property
-    def m(self) -> int:
-        """Number of actuators."""
-        return self.law.m
-
-    @property
-    def poles(self) -> np.ndarray:
-        """Eigenvalues of ``A`` (the controller's own poles)."""
-        return np.linalg.eigvals(self.A)
-
     def applied_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(A, B, C, D)`` with inputs ``[y, r, u_a (m)]`` (the applied plant input) and the same outputs."""
         law, M, Cm = self.law, self.M, self.model_C
@@ -126,13 +116,6 @@ class CurrentDvscController(Result):
         out = np.vstack([-law.F, -law.G])
         D = np.hstack([out @ M, -(out @ M), np.zeros((2 * m, m))])
         return A, B, out @ P, D
-
-    def statespace(self) -> Any:
-        """The controller inside the layer as a discrete ``control.StateSpace`` with named signals."""
-        import control  # ~1.3 s CPU to import (docs/STATUS.md): only when a system object is asked for
-
-        return control.ss(self.A, self.B, self.C, self.D, self.ts, inputs=list(self.inputs),
-                          outputs=list(self.outputs), states=list(self.states), name=self.name)
 
     def model_twin(self) -> MultiImplementedController:
         """The prediction-form controller with the same law, model and target (``H = A M``)."""
