@@ -87,7 +87,7 @@ class DualTunerApp(PageJobs):
                                   title="alpha PZT channel")
         w["layer_sigmas"] = m.Slider(start=0.5, end=10.0, step=0.1, value=init.layer_sigmas, name="layer_sigmas",
                                      width=280, title="boundary layer per channel (sigmas of its S)")
-        w["observer"] = m.Select(title="observer: the law on x_hat(k|k-1) or on the current x_hat(k|k)",
+        w["observer"] = m.Select(title="observer: law on x_hat(k|k-1) or x_hat(k|k)",
                                  value=init.observer, options=["prediction", "current"], name="observer", width=280)
         w["member"] = m.Select(title="plant (family member)", value=NOMINAL, options=[NOMINAL, *s.members],
                                name="member", width=280)
