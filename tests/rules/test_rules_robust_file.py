@@ -86,14 +86,19 @@ def test_simulate_runs_the_rules_design_and_says_so():
     assert "[dvsc] / [hyperplane] design" not in r.summary().splitlines()[0]
 
 
-def test_campaign_says_it_runs_the_dvsc_section_not_the_rules_controller(tmp_path):
-    """``dvsc campaign`` on a [rules] file still runs the [dvsc] / [hyperplane] grid: the summary and page say so."""
+def test_campaign_says_it_runs_the_rules_controller(tmp_path):
+    """``dvsc campaign`` on a [rules] file runs the [rules] controller (designed and stored in OUT/.cache when
+    missing), not the [dvsc] / [hyperplane] grid: the summary and page say which controller ran
+    (tests/rules/test_rules_campaign.py compares its runs with dvsc design / simulate)."""
     from dvsc.campaign.api import run_campaign
+    from dvsc.project.rules_cache import RULES
 
     f = tmp_path / "rules_campaign.toml"
     src = (Path(__file__).resolve().parents[2] / "examples" / "rhp_zero_rules.toml").read_text(encoding="utf-8")
     f.write_text(src + '\n[campaign]\nmembers = "nominal"\nseeds = 1\n', encoding="utf-8")
     r = run_campaign(f, tmp_path / "out", engine="local")
-    want = "not the [rules] controller that dvsc design scores and dvsc simulate / export run"
-    assert want in r.text() and any(want in w for w in r.summary["warnings"])
+    want = f"DVSC: the {RULES} controller that dvsc design scores and dvsc simulate / export run (computed)"
+    assert r.summary["controller"].startswith(want) and want in r.text()
     assert want in (tmp_path / "out" / "campaign" / "index.html").read_text(encoding="utf-8")
+    assert not any("[dvsc] / [hyperplane] design (its" in w for w in r.summary["warnings"])
+    assert list((tmp_path / "out" / ".cache").glob("design-*.json"))  # stored for dvsc simulate / export

@@ -23,7 +23,13 @@ module                      what
 :mod:`.api`                 :func:`run_campaign`, :class:`CampaignResult`
 :mod:`.dual_plan`           a two-actuator file: members x seeds x controllers
 :mod:`.dual_runs`           its chunks: stroke-limited runs (``simulate_dual``)
+:mod:`.rules_plan`          a ``[rules]`` file: members x seeds x scenarios of its rules DVSC
 ==========================  ====================================================
+
+A file with ``[rules]`` (issue 11) runs the controller ``dvsc design`` scores
+and ``dvsc simulate`` / ``export`` run (:mod:`dvsc.project.rules_cache`, from
+``OUT/.cache``), in the servo loop as ``dvsc simulate`` runs it, on one point of
+the design axes; a ``[campaign]`` grid or a seek scenario there is refused.
 
 A two-actuator design file (``[dual_stage]``, issue 17) runs the same way: its
 ``[campaign]`` (:mod:`dvsc.project.schema_campaign_dual`) crosses the members,

@@ -108,6 +108,8 @@ class CampaignResult(Result):
                          f"{q(d['worst']['value']) if d['worst'] else '-'}")
         if s.get("unstable") is not None:
             lines.append(f"  not stable: {s['unstable']['runs']} runs ({percent(100 * s['unstable']['fraction'])})")
+        if s.get("controller"):
+            lines.append(f"  {s['controller']}")
         lines += [f"  warning: {w}" for w in s.get("warnings", ())]
         head = s.get("headline")
         by = s.get("factors", {}).get("controller", {}).get(head) if head else None
@@ -158,7 +160,8 @@ def run_campaign(path: str | Path, out: str | Path, *, scheduler: str | None = N
     path : str or Path
         The design file (TOML) with a ``[campaign]``: one actuator (:mod:`dvsc.project.schema_campaign`) or two
         (a ``[dual_stage]`` file, :mod:`dvsc.project.schema_campaign_dual`: members x seeds x controllers of the
-        design ``dvsc design`` chooses, reused from ``out/.cache`` when it was computed for this very file).
+        design ``dvsc design`` chooses, reused from ``out/.cache`` when it was computed for this very file). A file
+        with ``[rules]`` runs its rules DVSC (:mod:`dvsc.campaign.rules_plan`, from or into ``out/.cache``).
     out : str or Path
         Output directory; the campaign goes to ``out/campaign/``.
     scheduler : str, optional
@@ -220,7 +223,14 @@ def run_campaign(path: str | Path, out: str | Path, *, scheduler: str | None = N
             _discard(cdir)
         kw = dict(key=key, store=str(store), markers=str(markers), say=say, free_bytes=shutil.disk_usage(cdir).free)
         # a two-actuator file: members x seeds x controllers of the design `dvsc design` chose (cached in out/.cache)
-        plan = plan_dual_campaign(inp, out=out, **kw) if inp.kind == "dual" else plan_campaign(inp, **kw)
+        if inp.kind == "dual":
+            plan = plan_dual_campaign(inp, out=out, **kw)
+        elif getattr(inp.spec, "rules", None) is not None:  # THE rules DVSC (cached in out/.cache), not [dvsc]
+            from .rules_plan import plan_rules_campaign
+
+            plan = plan_rules_campaign(inp, out=out, **kw)
+        else:
+            plan = plan_campaign(inp, **kw)
         c = plan.common
         say(plan.summary())
         if not store.exists():

@@ -170,6 +170,17 @@ def load_dual_campaign(path: str, doc: dict, raw: bytes) -> DualCampaignInput:
     return DualCampaignInput(chk, chk.spec.campaign, key, hashlib.sha256(raw).hexdigest())
 
 
+def _grid_with_rules(spec: Any, camp: Any, doc: dict, p: Path) -> list[str]:
+    """A ``[rules]`` file's campaign runs its one rules controller: a design grid there is refused, not ignored
+    (a silently ignored grid would read as a sweep that did not happen)."""
+    if getattr(spec, "rules", None) is None or camp is None:
+        return []
+    table = doc.get("campaign", {})
+    return [f"{p}: campaign.{k} = {table.get(k)!r}: a file with [rules] runs the one [rules] controller that dvsc "
+            "design scores (members x seeds x scenarios); drop this key, or drop [rules] to run the [dvsc] / "
+            "[hyperplane] grid" for k in ("alpha", "rho", "phi") if getattr(camp, k) is not None]
+
+
 def load_campaign(path: str | Path) -> CampaignInput:
     """Read, validate and check a design file with a ``[campaign]`` (no design work).
 
@@ -232,6 +243,8 @@ def load_campaign(path: str | Path) -> CampaignInput:
                 got["family"] = spec.family
             camp, more = check_campaign(table, got, _scenario_names(doc), spec.family)
             problems += [f"{p}: {m}" for m in more]
+    if not problems:
+        problems += _grid_with_rules(spec, camp, doc, p)
     if problems:
         raise DesignFileError(p, problems)
     got, more = feasibility(spec)

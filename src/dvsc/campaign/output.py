@@ -103,6 +103,8 @@ def _page(doc: dict, files: dict[str, str]) -> str:
                          + f"; {quantity(run['seconds'], 's')} on {run['engine']}."),
              H.paragraph(f"Store: {run['store']} (xarray: dvsc.campaign.open_results). Seeds: {doc['seed_rule']}.",
                          cls="small")]
+    if doc.get("controller"):  # which controller ran (a [rules] file: the rules' DVSC)
+        parts.append(H.paragraph(doc["controller"]))
     if doc.get("kind") == "dual-stage":
         parts += _dual(doc)
     if doc["design_errors"]:

@@ -130,6 +130,10 @@ class Common(ChunkGrid):
     scenario_plants : dict
         Scenario index -> the members as multirate plants, for realized input samples at
         ``input_rate`` samples per period (:func:`dvsc.pipeline.servo_sim.sim_plants`).
+    structure : LoopStructure or None
+        The controller's own loop (a ``[rules]`` file's DVSC: its blocks, feedforward and observer input,
+        :func:`dvsc.pipeline.servo_sim.sim_controller`); each scenario sets its kind, set point and x0.
+        None: the loop of ``feedforward`` and the fixed blocks.
 
     Examples
     --------
@@ -158,6 +162,7 @@ class Common(ChunkGrid):
     actuator_block: Any = None
     sensor_block: Any = None
     scenario_plants: Any = None
+    structure: Any = None
 
     #: The store's axes.
     dims: ClassVar[tuple] = DIMS
@@ -322,7 +327,7 @@ def megabytes(n: float) -> str:
     return f"{num(n / 1e6)} MB"
 
 
-def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
+def run_estimates(inp: CampaignInput) -> tuple[int, int, int]:
     """``(chunk_bytes, store_bytes, steps)`` from the file alone; refuses an oversized chunk."""
     camp, spec, ts = inp.campaign, inp.spec, inp.plant.ts
     t = camp.table
@@ -358,7 +363,7 @@ def _estimates(inp: CampaignInput) -> tuple[int, int, int]:
     return worst, store, steps
 
 
-def _members(inp: CampaignInput) -> tuple[list, list, list]:
+def campaign_members(inp: CampaignInput) -> tuple[list, list, list]:
     from ..project.build import family_members  # design-time only (python-control)
 
     camp, spec = inp.campaign, inp.spec
@@ -384,7 +389,7 @@ def _members(inp: CampaignInput) -> tuple[list, list, list]:
     return names, plants, changes
 
 
-def _pattern_warning(members: list) -> list[str]:
+def pattern_warning(members: list) -> list[str]:
     """Members whose matrices have zeros in other places than the others' (see the module docstring)."""
     pats = {(tuple(map(tuple, m.A != 0)), tuple(np.ravel(m.B != 0)), tuple(np.ravel(m.C != 0))) for m in members}
     if len(pats) == 1:
@@ -443,11 +448,11 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     say = say or (lambda s: None)
     spec, camp, plant = inp.spec, inp.campaign, inp.plant
     t = camp.table
-    chunk_bytes, store_bytes, steps = _estimates(inp)
+    chunk_bytes, store_bytes, steps = run_estimates(inp)
     if free_bytes is not None and store_bytes > free_bytes:
         raise refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
                       f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
-    names, members, changes = _members(inp)
+    names, members, changes = campaign_members(inp)
     try:
         scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
         act, sen = fixed_blocks(inp.servo, plant.ts)
@@ -477,10 +482,7 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     u_in = spec.plant.input_unit or "input units"
     units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
              "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
-    warnings = list(_pattern_warning(members))
-    if getattr(spec, "rules", None) is not None:  # say so: design / simulate / export use the [rules] controller
-        warnings.append("the campaign runs the file's [dvsc] / [hyperplane] design (its alpha x rho x phi grid), not "
-                        "the [rules] controller that dvsc design scores and dvsc simulate / export run")
+    warnings = list(pattern_warning(members))
     return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps,
                         tuple(warnings))
 

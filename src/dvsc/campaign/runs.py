@@ -22,6 +22,7 @@ stored as NaN, not stable. A design point without a controller stores NaN.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from typing import Any
@@ -94,8 +95,12 @@ def _simulate(common: Common, design: Any, sc: Any, lanes: dict, idx: list[int],
         r = lanes["realized"]
         dist = Disturbances(**{k: None if r[k] is None else r[k][idx] for k in ("input", "output", "sensor")},
                             input_rate=sc.input_rate)
-    st = LoopStructure(kind=sc.loop, feedforward=common.feedforward, reference=sc.reference, setpoint=sc.setpoint,
-                       x0=x0, actuator_block=common.actuator_block, sensor_block=common.sensor_block)
+    if common.structure is not None:  # the controller's own loop (a [rules] DVSC: blocks, observer input)
+        st = dataclasses.replace(common.structure, kind=sc.loop, reference=sc.reference, setpoint=sc.setpoint, x0=x0)
+    else:
+        st = LoopStructure(kind=sc.loop, feedforward=common.feedforward, reference=sc.reference,
+                           setpoint=sc.setpoint, x0=x0, actuator_block=common.actuator_block,
+                           sensor_block=common.sensor_block)
     return simulate_batch([lanes["plants"][i] for i in idx], common.observer, design.controller, n_steps=sc.n_steps,
                           ts=common.ts, seeds=[lanes["seeds"][i] for i in idx], structure=st, disturbances=dist,
                           recording=Recording(series=series, states=False, metric_start=common.metric_start),

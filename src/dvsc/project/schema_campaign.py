@@ -13,7 +13,9 @@ Its axes (the coordinates of the result store) are
   every member and design point (common random numbers);
 * ``alpha``, ``rho``, ``phi``: the design grid, each ``"as designed"`` (the
   file's value; one point) or a list / ``{start, stop, num}`` range (rho log
-  spaced); a rho grid needs ``hyperplane.method = "qltr"``;
+  spaced); a rho grid needs ``hyperplane.method = "qltr"``; a file with
+  ``[rules]`` runs its one rules controller, and a grid there is refused
+  (:func:`dvsc.campaign.load.load_campaign`);
 * ``scenario``: names of ``[[scenarios]]`` (default all).
 
 Checked here (no numerics): types, ranges, choices and unknown keys
