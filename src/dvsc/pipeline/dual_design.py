@@ -42,7 +42,8 @@ from .dual_sim import simulate_dual
 from .family import MarginFloors
 from .servo_parts import ServoSetup
 
-__all__ = ["DualSettings", "DualStageDesign", "dual_stage_design", "choice_of", "redesign", "redesigned", "DualSweep",
+__all__ = ["DualSettings", "DualStageDesign", "dual_stage_design", "choice_of", "redesign", "redesign_baseline",
+           "redesigned", "DualSweep",
            "dual_sweep",
            "CONTROLLERS", "RESPONSE_POINTS"]
 
@@ -277,11 +278,35 @@ def redesign(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict
     d = design_dual_dvsc(pl, tg, setup=setup, alphas=c["alphas"], rho=c["rho"], pzt_weight=c["pzt_weight"],
                          weights=settings.weights, layer_sigmas=settings.layer_sigmas, switching=settings.switching,
                          observer=c.get("observer", "prediction"))
+    return d, redesign_baseline(plant, settings, choice)
+
+
+def redesign_baseline(plant: Any, settings: DualSettings, choice: dict) -> Any:
+    """The decoupled baseline of :func:`choice_of`'s ``"baseline"`` crossovers (the half of :func:`redesign` that
+    a tuner, which redesigns only the DVSC, needs once).
+
+    Parameters
+    ----------
+    plant : DualStagePlant
+        The bare nominal plant.
+    settings : DualSettings
+        For the phase margin and the notch margin.
+    choice : dict
+        With ``{"baseline": {vcm_crossover_hz, pzt_crossover_hz}}``.
+
+    Returns
+    -------
+    DualBaseline
+
+    Raises
+    ------
+    DvscError
+        The baseline cannot be tuned to those crossovers.
+    """
     bc = choice["baseline"]
     extra = {} if settings.notch_margin_db is None else {"margin_db": settings.notch_margin_db}
-    b = tune_dual_baseline(plant, vcm_crossover_hz=bc["vcm_crossover_hz"], pzt_crossover_hz=bc["pzt_crossover_hz"],
-                           vcm_phase_margin_deg=settings.baseline_phase_margin_deg, **extra)
-    return d, b
+    return tune_dual_baseline(plant, vcm_crossover_hz=bc["vcm_crossover_hz"], pzt_crossover_hz=bc["pzt_crossover_hz"],
+                              vcm_phase_margin_deg=settings.baseline_phase_margin_deg, **extra)
 
 
 def redesigned(plant: Any, setup: ServoSetup, settings: DualSettings, choice: dict, *, members: Sequence[tuple] = (),

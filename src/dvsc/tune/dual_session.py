@@ -34,7 +34,7 @@ from .._format import num
 from ..analysis.mimo import dual_loop, dual_responses, mimo_analysis
 from ..errors import DvscError, InputError
 from ..pipeline.dual import design_dual_dvsc, dual_blocks, dual_target
-from ..pipeline.dual_design import CONTROLLERS, RESPONSE_DECADES, RESPONSE_POINTS, redesign
+from ..pipeline.dual_design import CONTROLLERS, RESPONSE_DECADES, RESPONSE_POINTS, redesign_baseline
 from ..pipeline.dual_family import evaluate_dual_family
 from ..pipeline.dual_search import feasibility
 from ..pipeline.dual_sim import simulate_dual
@@ -118,7 +118,7 @@ class DualTuneSession:
         st = self.settings0
         self.blocks = dual_blocks(self.plant, notch_depth_db=st.notch_depth_db, integrator_hz=st.integrator_hz)
         self.design_plant = self.plant.with_input_blocks(*self.blocks) if any(self.blocks) else self.plant
-        _, self.baseline = redesign(self.plant, self.setup, st, choice)
+        self.baseline = redesign_baseline(self.plant, st, choice)
         self.members = dict(members_of(self.spec, self.plant)) if self.spec.family is not None else {}
         nyq = 0.5 / self.plant.ts
         self.freq_hz = np.geomspace(nyq * RESPONSE_DECADES, nyq * (1 - 1e-6), RESPONSE_POINTS)
