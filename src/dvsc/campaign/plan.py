@@ -399,6 +399,46 @@ def pattern_warning(members: list) -> list[str]:
             "multiply-adds); the results are still deterministic for this campaign file"]
 
 
+def campaign_basis(inp: CampaignInput, free_bytes: int | None) -> tuple:
+    """What every one-actuator plan starts from, checked before any design work.
+
+    ``(chunk_bytes, store_bytes, steps, names, members, changes, scenarios)``: the size estimates (a store
+    larger than ``free_bytes`` is refused), the members (:func:`campaign_members`) and the run scenarios
+    (:func:`dvsc.campaign.scenarios.run_scenarios`; a disturbance a campaign cannot simulate is refused
+    with its key path).
+    """
+    spec, camp = inp.spec, inp.campaign
+    chunk_bytes, store_bytes, steps = run_estimates(inp)
+    if free_bytes is not None and store_bytes > free_bytes:
+        raise refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
+                      f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
+    names, members, changes = campaign_members(inp)
+    try:
+        scen = run_scenarios(spec, camp.scenarios, inp.plant, inp.servo, members, camp.table.horizon)
+    except DvscError as exc:
+        raise refuse(spec.path, "campaign.scenarios", first_line(exc)) from exc
+    return chunk_bytes, store_bytes, steps, names, members, changes, scen
+
+
+def multirate_plants(scenarios: tuple, members: list) -> dict:
+    """Scenario index -> the members as exact sub-sampled plants, for scenarios with input samples at a
+    multiple of the control rate (:func:`dvsc.pipeline.servo_sim.sim_plants`)."""
+    out = {}
+    for k, sc in enumerate(scenarios):
+        if sc.input_rate > 1:
+            from ..pipeline.servo_sim import sim_plants  # exact sub-sampled plants (fractional delay)
+
+            out[k] = tuple(sim_plants(members, sc.input_rate))
+    return out
+
+
+def metric_units(inp: CampaignInput) -> dict:
+    """The unit of each one-actuator metric (output and input units of the plant)."""
+    u_out, u_in = inp.plant.unit, inp.spec.plant.input_unit or "input units"
+    return {"three_sigma_pes": u_out, "settling_time": "s", "peak_u": u_in, "fraction_outside": "", "stable": "",
+            "rms_error": u_out, "peak_error": u_out, "rms_u": u_in}
+
+
 def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
                   say: Callable[[str], None] | None = None, free_bytes: int | None = None) -> CampaignPlan:
     r"""Plan a campaign (module docstring): estimates first, then members, designs and scenarios.
@@ -448,13 +488,9 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     say = say or (lambda s: None)
     spec, camp, plant = inp.spec, inp.campaign, inp.plant
     t = camp.table
-    chunk_bytes, store_bytes, steps = run_estimates(inp)
-    if free_bytes is not None and store_bytes > free_bytes:
-        raise refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
-                      f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
-    names, members, changes = campaign_members(inp)
+    b = campaign_basis(inp, free_bytes)
+    chunk_bytes, store_bytes, steps, names, members, changes, scen = b
     try:
-        scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
         act, sen = fixed_blocks(inp.servo, plant.ts)
     except DvscError as exc:
         raise refuse(spec.path, "campaign.scenarios", first_line(exc)) from exc
@@ -462,12 +498,7 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
     feedforward = bool(spec.observer.feedforward)
     stable = None if (act is not None or sen is not None) else linear_stability(points, members, observer,
                                                                                   feedforward)
-    multirate = {}
-    for k, sc in enumerate(scen):
-        if sc.input_rate > 1:
-            from ..pipeline.servo_sim import sim_plants  # exact sub-sampled plants (fractional delay)
-
-            multirate[k] = tuple(sim_plants(members, sc.input_rate))
+    multirate = multirate_plants(scen, members)
     cm, cs = chunk_grid(len(names), len(camp.seeds), t.chunk_size)
     shape = (len(names), len(camp.seeds), len(alphas), len(rhos), len(phis), len(scen))
     common = Common(key=key, store=store, markers=markers, shape=shape, chunks=(cm, cs), ts=plant.ts,
@@ -479,9 +510,7 @@ def plan_campaign(inp: CampaignInput, *, key: str, store: str, markers: str,
                     actuator_block=act, sensor_block=sen, scenario_plants=multirate or None)
     coords = {"member": list(names), "seed": list(camp.seeds), "alpha": list(alphas), "rho": list(rhos), "phi": list(phis),
               "scenario": [s.name for s in scen]}
-    u_in = spec.plant.input_unit or "input units"
-    units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
-             "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
+    units = metric_units(inp)
     warnings = list(pattern_warning(members))
     return CampaignPlan(inp, common, coords, tuple(changes), points, units, chunk_bytes, store_bytes, steps,
                         tuple(warnings))

@@ -33,11 +33,9 @@ from typing import Any, Callable
 import numpy as np
 
 from .._format import num
-from ..errors import DvscError
-from .designs import DesignPoint, first_line, refuse
+from .designs import DesignPoint, refuse
 from .load import CampaignInput
-from .plan import CampaignPlan, Common, campaign_members, chunk_grid, megabytes, pattern_warning, run_estimates
-from .scenarios import run_scenarios
+from .plan import CampaignPlan, Common, campaign_basis, chunk_grid, metric_units, multirate_plants, pattern_warning
 
 __all__ = ["plan_rules_campaign", "controller_statement"]
 
@@ -100,7 +98,7 @@ def plan_rules_campaign(inp: CampaignInput, *, out: Any, key: str, store: str, m
         A seek scenario, a chunk over the memory limit, a store larger than ``free_bytes``, a member of
         another order, a disturbance a campaign cannot simulate; what the rules design refuses.
     """
-    from ..pipeline.servo_sim import sim_controller, sim_plants
+    from ..pipeline.servo_sim import sim_controller
     from ..project import api as PA
     from ..project.rules_cache import obtain
     from ..simulate import Plant
@@ -113,15 +111,7 @@ def plan_rules_campaign(inp: CampaignInput, *, out: Any, key: str, store: str, m
         raise refuse(spec.path, "campaign.scenarios", f"{', '.join(map(repr, seek))} is a seek scenario: the [rules] "
                      "DVSC sees y - r with x_d = 0 and has no reference model for the trajectory (dvsc simulate does "
                      "not run it either); leave it out of campaign.scenarios")
-    chunk_bytes, store_bytes, steps = run_estimates(inp)
-    if free_bytes is not None and store_bytes > free_bytes:
-        raise refuse(spec.path, "campaign", f"the store needs ~{megabytes(store_bytes)} and only "
-                     f"{megabytes(free_bytes)} are free there: fewer runs or metrics, or another --out")
-    names, members, changes = campaign_members(inp)
-    try:
-        scen = run_scenarios(spec, camp.scenarios, plant, inp.servo, members, t.horizon)
-    except DvscError as exc:
-        raise refuse(spec.path, "campaign.scenarios", first_line(exc)) from exc
+    chunk_bytes, store_bytes, steps, names, members, changes, scen = campaign_basis(inp, free_bytes)
     # steps and regulation as dvsc simulate runs the rules DVSC: the output-error loop
     scen = tuple(dataclasses.replace(s, loop="error") if s.kind in ("step", "initial") else s for s in scen)
     chk, file_key = PA._check(spec.path)  # the cache key of dvsc design / simulate for this very file
@@ -132,10 +122,7 @@ def plan_rules_campaign(inp: CampaignInput, *, out: Any, key: str, store: str, m
     point = DesignPoint(float(law.alpha), float(rc.rho), float(law.phi), float(rc.rho), ctl, np.ravel(law.F))
     say("checking each member's loop with the [rules] controller")
     stable = _loop_stable(members, k, inp.servo)
-    multirate = {}
-    for i, sc in enumerate(scen):
-        if sc.input_rate > 1:
-            multirate[i] = tuple(sim_plants(members, sc.input_rate))
+    multirate = multirate_plants(scen, members)
     cm, cs = chunk_grid(len(names), len(camp.seeds), t.chunk_size)
     shape = (len(names), len(camp.seeds), 1, 1, 1, len(scen))
     common = Common(key=key, store=store, markers=markers, shape=shape, chunks=(cm, cs), ts=plant.ts,
@@ -148,9 +135,7 @@ def plan_rules_campaign(inp: CampaignInput, *, out: Any, key: str, store: str, m
                     scenario_plants=multirate or None, structure=st)
     coords = {"member": list(names), "seed": list(camp.seeds), "alpha": [point.alpha], "rho": [point.rho],
               "phi": [point.phi], "scenario": [s.name for s in scen]}
-    u_in = spec.plant.input_unit or "input units"
-    units = {"three_sigma_pes": plant.unit, "settling_time": "s", "peak_u": u_in, "fraction_outside": "",
-             "stable": "", "rms_error": plant.unit, "peak_error": plant.unit, "rms_u": u_in}
+    units = metric_units(inp)
     one = ("alpha", "rho", "phi")
     # the law's own row (a robust design's reduced model has fewer states than the plant)
     variables = {"G": (one + ("law_state",), np.reshape(np.asarray(law.G, float), (1, 1, 1, -1))),
